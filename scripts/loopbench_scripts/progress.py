@@ -35,3 +35,31 @@ class Progress:
         if self.enabled and self.total:
             self.stream.write("\n")
             self.stream.flush()
+
+
+class StateCounts:
+    """One line of task counts by state (a cluster backend's view), redrawn when it changes;
+    silent off a terminal or under CI, as Progress is."""
+
+    def __init__(self, what, enabled=None, stream=None):
+        self.stream = stream or sys.stderr
+        self.enabled = progress_enabled(self.stream) if enabled is None else enabled
+        self.what = what
+        self.start = time.monotonic()
+        self.shown = False
+
+    def show(self, counts):
+        if not self.enabled:
+            return
+        line = "\r%s: pending %d  running %d  done %d  failed %d  %.0f s" % (
+            self.what, counts["pending"], counts["running"], counts["done"], counts["failed"],
+            time.monotonic() - self.start)
+        self.stream.write(line.ljust(80)[:80])
+        self.stream.flush()
+        self.shown = True
+
+    def finish(self):
+        if self.enabled and self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.shown = False

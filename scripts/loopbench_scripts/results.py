@@ -11,13 +11,16 @@ from .json_fields import write_json_atomic
 RESULTS_SCHEMA = "loopbench.sweep_results/1"
 
 
-def collect(runs):
+def collect(runs, active=()):
+    """`active`: ids of runs a scheduler still holds (slurm --no-wait); unfinished, they read "submitted"."""
     rows = []
     for run in runs:
         status = read_status(run.folder) or {}
         state = status.get("status", "missing")
         if state == "ok" and status.get("plan_sha") != run.sha():
             state = "stale"  # finished for an older plan: not this sweep's result
+        if run.id in active and not (state == "ok"):
+            state, status = "submitted", {}
         metrics = status.get("metrics") or {}
         rows.append({
             "run": run.id, "dataset": run.dataset.name, "seed": run.dataset.seed, "setting": dict(run.setting),

@@ -17,7 +17,7 @@ if(NOT scripts_python_ok)
 endif()
 
 # One ctest entry per test module, so ctest -j runs them side by side.
-foreach(module grid sweep regress)
+foreach(module grid sweep regress slurm_backend)
   add_test(NAME scripts_${module}
            COMMAND ${LOOPBENCH_PYTHON} -m unittest -v test_${module}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -25,3 +25,12 @@ foreach(module grid sweep regress)
   set_tests_properties(scripts_${module} PROPERTIES ENVIRONMENT "CI=1;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1"
                        TIMEOUT 300 LABELS scripts)
 endforeach()
+
+# The slurm backend against a real single-node Slurm on loopback: installs slurm-wlm and munge
+# when missing (root, apt), starts munged/slurmctld/slurmd for the test only and stops them by PID.
+# Exit 77 (skipped) where that is impossible; `ctest -LE slurm` leaves it out.
+add_test(NAME scripts_slurm
+         COMMAND ${LOOPBENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_sweep.py ${PROJECT_BINARY_DIR}
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(scripts_slurm PROPERTIES ENVIRONMENT "CI=1;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1"
+                     TIMEOUT 300 LABELS slurm SKIP_RETURN_CODE 77)

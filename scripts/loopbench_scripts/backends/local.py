@@ -33,3 +33,7 @@ class LocalBackend:
                 codes[task.name] = future.result()
                 on_done(task, codes[task.name])
         return codes
+
+    def run_sweep(self, renders, runs, on_render_done, on_run_done):
+        """Renders first, then the runs: both to completion."""
+        return self.run(renders, on_render_done), self.run(runs, on_run_done), []
