@@ -21,3 +21,11 @@ if(slam_tool_sources)
   add_executable(loopbench-slam ${slam_tool_sources})
   target_link_libraries(loopbench-slam PRIVATE loopbench::slam_pipeline CLI11::CLI11 loopbench_warnings)
 endif()
+
+if(LOOPBENCH_BUILD_BENCHMARKS)
+  # appearance_benchmark: inverted-index queries at 1k/10k/100k images, vocabulary load,
+  # Smith-Waterman on 2000 x 2000 (issue 7).
+  add_executable(appearance_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/loop/appearance_benchmark_main.cc)
+  target_link_libraries(appearance_benchmark PRIVATE loopbench::slam_loop benchmark::benchmark loopbench_warnings)
+  target_compile_definitions(appearance_benchmark PRIVATE LOOPBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -26,6 +26,7 @@ ClosingOptions ReadClosingOptions(const nlohmann::json& object, const std::strin
   ClosingOptions options;
   if (object.is_null()) return options;
   io::JsonFields fields(object, kPath, source);
+  fields.Read("enabled", &options.enabled);
   fields.Read("method", &options.method);
   fields.Read("odometry_sigma_m", &options.odometry_sigma_m);
   fields.Read("odometry_sigma_deg", &options.odometry_sigma_deg);
@@ -38,7 +39,8 @@ ClosingOptions ReadClosingOptions(const nlohmann::json& object, const std::strin
 }
 
 nlohmann::json ToJson(const ClosingOptions& o) {
-  return {{"method", o.method},
+  return {{"enabled", o.enabled},
+          {"method", o.method},
           {"odometry_sigma_m", o.odometry_sigma_m},
           {"odometry_sigma_deg", o.odometry_sigma_deg},
           {"loop_sigma_m", o.loop_sigma_m},

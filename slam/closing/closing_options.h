@@ -7,6 +7,8 @@
 namespace loopbench::closing {
 
 struct ClosingOptions {
+  // false = loops are detected and verified (loops.json) but the map is never corrected.
+  bool enabled = true;
   // "cycle": seed 000's equal distribution of the cycle error (eq. 10-11, cycle_distribution.h);
   // "pose_graph": Ceres optimisation of the ring with the loop edge (pose_graph.h).
   std::string method = "cycle";

@@ -1,5 +1,6 @@
 #include "slam/closing/loop_closer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -10,7 +11,8 @@
 namespace loopbench::closing {
 
 ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited, const geometry::Rigid3d& world_from_current_vo,
-                        const geometry::Rigid3d& world_from_current_loop, const ClosingOptions& options) {
+                        const geometry::Rigid3d& world_from_current_loop, const ClosingOptions& options,
+                        bool current_is_last_keyframe) {
   LB_CHECK(map != nullptr, "no map");
   options.Check();
   ClosingResult result;
@@ -26,8 +28,16 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited, const geometry:
     result.ring_keyframes.push_back(k);
     ring.push_back(map->keyframes()[static_cast<size_t>(k)].world_from_cam);
   }
-  ring.push_back(world_from_current_vo);
-  result.world_from_keyframe_before.assign(ring.begin(), ring.end() - 1);
+  if (current_is_last_keyframe) {
+    if (ring.size() < 2) {
+      result.message = "the revisited keyframe is the current one";
+      return result;
+    }
+  } else {
+    ring.push_back(world_from_current_vo);
+  }
+  const size_t num_ring_keyframes = result.ring_keyframes.size();
+  result.world_from_keyframe_before.assign(ring.begin(), ring.begin() + static_cast<long>(num_ring_keyframes));
   result.rotation_error_deg =
       geometry::RotationAngleRad(world_from_current_loop.rotation * world_from_current_vo.rotation.inverse()) * 180 / M_PI;
   result.translation_error_m = (world_from_current_loop.translation - world_from_current_vo.translation).norm();
@@ -60,22 +70,43 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited, const geometry:
     }
     corrected = graph.world_from_cam;
   }
-  result.world_from_keyframe_after.assign(corrected.begin(), corrected.end() - 1);
+  result.world_from_keyframe_after.assign(corrected.begin(), corrected.begin() + static_cast<long>(num_ring_keyframes));
   result.world_from_current = corrected.back();
 
-  // GlobalMap offers no mutable landmarks: rebuild it with the moved ones (closing is rare).
-  std::vector<odometry::Landmark> landmarks = map->landmarks();
-  result.landmarks_moved = CorrectLandmarks(result, &landmarks);
-  std::vector<odometry::Keyframe> keyframes = map->keyframes();
-  for (size_t i = 0; i < result.ring_keyframes.size(); ++i) {
+  result.landmarks_moved = CorrectLandmarks(result, &map->mutable_landmarks());
+  auto& keyframes = map->mutable_keyframes();
+  for (size_t i = 0; i < num_ring_keyframes; ++i) {
     keyframes[static_cast<size_t>(result.ring_keyframes[i])].world_from_cam = result.world_from_keyframe_after[i];
   }
-  odometry::GlobalMap rebuilt;
-  rebuilt.AddLandmarks(landmarks);
-  for (auto& keyframe : keyframes) rebuilt.AddKeyframe(std::move(keyframe));
-  *map = std::move(rebuilt);
   result.success = true;
   return result;
+}
+
+void MoveLandmark(const geometry::Rigid3d& after_from_before, odometry::Landmark* landmark) {
+  landmark->point_in_world = after_from_before * landmark->point_in_world;
+  // The sum of w_i p_i moves as R sum + (sum of w_i) t.
+  landmark->weighted_sum_in_world = after_from_before.rotation * landmark->weighted_sum_in_world +
+                                    landmark->sum_weight * after_from_before.translation;
+}
+
+int MoveSegment(odometry::GlobalMap* map, int first_keyframe, const geometry::Rigid3d& world_from_segment,
+                std::vector<odometry::Landmark>* local_landmarks) {
+  LB_CHECK(map != nullptr, "no map");
+  auto& keyframes = map->mutable_keyframes();
+  for (size_t k = static_cast<size_t>(std::max(0, first_keyframe)); k < keyframes.size(); ++k) {
+    keyframes[k].world_from_cam = world_from_segment * keyframes[k].world_from_cam;
+  }
+  int moved = 0;
+  auto move_all = [&](std::vector<odometry::Landmark>* landmarks) {
+    for (auto& landmark : *landmarks) {
+      if (landmark.keyframe_index < first_keyframe) continue;
+      MoveLandmark(world_from_segment, &landmark);
+      ++moved;
+    }
+  };
+  move_all(&map->mutable_landmarks());
+  if (local_landmarks != nullptr) move_all(local_landmarks);
+  return moved;
 }
 
 int CorrectLandmarks(const ClosingResult& closing, std::vector<odometry::Landmark>* landmarks) {
@@ -91,7 +122,7 @@ int CorrectLandmarks(const ClosingResult& closing, std::vector<odometry::Landmar
   for (auto& landmark : *landmarks) {
     const int i = landmark.keyframe_index - first;
     if (i < 0 || i >= static_cast<int>(after_from_before.size())) continue;
-    landmark.point_in_world = after_from_before[static_cast<size_t>(i)] * landmark.point_in_world;
+    MoveLandmark(after_from_before[static_cast<size_t>(i)], &landmark);
     ++moved;
   }
   return moved;

@@ -30,13 +30,26 @@ struct ClosingResult {
 };
 
 // `revisited_keyframe`: the keyframe the loop was verified against; `world_from_current_vo`:
-// (R_f, t_f); `world_from_current_loop`: (R_b, t_b) from LoopVerifier. On success the map's ring
-// keyframes and their landmarks are moved; on failure the map is untouched.
+// (R_f, t_f); `world_from_current_loop`: (R_b, t_b) from LoopVerifier. `current_is_last_keyframe`:
+// the current frame is the map's newest keyframe (the ring then ends at that keyframe, which
+// moves to (R_b, t_b)), else the current frame is one more node after it. On success the map's
+// ring keyframes and their landmarks are moved in place; on failure the map is untouched.
 ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited_keyframe, const geometry::Rigid3d& world_from_current_vo,
-                        const geometry::Rigid3d& world_from_current_loop, const ClosingOptions& options);
+                        const geometry::Rigid3d& world_from_current_loop, const ClosingOptions& options,
+                        bool current_is_last_keyframe = false);
 
 // Re-anchors landmarks whose keyframe is in the ring: the point keeps its coordinates in its
 // keyframe's camera frame. Use it on the local map's landmarks too. Returns how many moved.
 int CorrectLandmarks(const ClosingResult& closing, std::vector<odometry::Landmark>* landmarks);
+
+// Moves a landmark by a rigid transform: its point and its refinement sums (odometry/map.h), so
+// that later stereo observations average in the new frame.
+void MoveLandmark(const geometry::Rigid3d& after_from_before, odometry::Landmark* landmark);
+
+// Relocalization after a tracking loss: the keyframes from `first_keyframe` on (the lost segment,
+// estimated in a frame of its own) and their landmarks are moved by `world_from_segment`, and so
+// are `local_landmarks` whose keyframe is in the segment. Returns how many landmarks moved.
+int MoveSegment(odometry::GlobalMap* map, int first_keyframe, const geometry::Rigid3d& world_from_segment,
+                std::vector<odometry::Landmark>* local_landmarks);
 
 }  // namespace loopbench::closing

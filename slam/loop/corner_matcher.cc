@@ -267,6 +267,16 @@ void FilterByFundamental(const CornerMatcherOptions& options, CornerMatchResult*
 CornerMatcher::CornerMatcher(CornerMatcherOptions options) : options_(std::move(options)) { options_.Check(); }
 
 CornerMatchResult CornerMatcher::Match(const cv::Mat& image_a, const cv::Mat& image_b) const {
+  return MatchWith(image_a, nullptr, image_b);
+}
+
+CornerMatchResult CornerMatcher::Match(const cv::Mat& image_a, const std::vector<cv::Point2f>& corners_a,
+                                       const cv::Mat& image_b) const {
+  return MatchWith(image_a, &corners_a, image_b);
+}
+
+CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::vector<cv::Point2f>* given_corners_a,
+                                           const cv::Mat& image_b) const {
   CornerMatchResult result;
   const cv::Mat grey_a = ToGrey(image_a), grey_b = ToGrey(image_b);
   // Harris needs its border and a 3x3 neighbourhood; smaller images have no corners.
@@ -275,7 +285,17 @@ CornerMatchResult CornerMatcher::Match(const cv::Mat& image_a, const cv::Mat& im
     if (grey.empty() || grey.cols < min_side || grey.rows < min_side) return std::vector<cv::Point2f>{};
     return features::DetectHarrisCorners(grey, options_.harris);
   };
-  result.corners_a = detect(grey_a);
+  if (given_corners_a != nullptr) {
+    // The patches and descriptors need the same margin as detected corners have.
+    const float border = static_cast<float>(std::max(options_.harris.border_px, options_.ncc_window_px / 2 + 1));
+    for (const cv::Point2f& p : *given_corners_a) {
+      if (p.x >= border && p.y >= border && p.x < grey_a.cols - 1 - border && p.y < grey_a.rows - 1 - border) {
+        result.corners_a.push_back(p);
+      }
+    }
+  } else {
+    result.corners_a = detect(grey_a);
+  }
   result.corners_b = detect(grey_b);
   if (result.corners_a.size() < 3 || result.corners_b.size() < 3) {
     result.message = "fewer than 3 corners in an image";

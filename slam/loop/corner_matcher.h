@@ -55,10 +55,16 @@ class CornerMatcher {
   // Images of any size, CV_8UC1 grey or CV_8UC3 BGR. Never throws for lack of texture, tiny or
   // identical images: it returns success = false with a message instead.
   CornerMatchResult Match(const cv::Mat& image_a, const cv::Mat& image_b) const;
+  // The same with image a's corners given instead of detected (e.g. a keyframe's landmark
+  // pixels, so that every match lands on a landmark); those within the Harris border are used.
+  CornerMatchResult Match(const cv::Mat& image_a, const std::vector<cv::Point2f>& corners_a, const cv::Mat& image_b) const;
 
   const CornerMatcherOptions& options() const { return options_; }
 
  private:
+  CornerMatchResult MatchWith(const cv::Mat& image_a, const std::vector<cv::Point2f>* given_corners_a,
+                              const cv::Mat& image_b) const;
+
   CornerMatcherOptions options_;
 };
 

@@ -18,6 +18,8 @@ void VoteOptions::Check() const {
     throw InputError("options", std::string(kPath) + "." + field, "expected " + expected);
   };
   if (exclude_recent_keyframes < 0) fail("exclude_recent_keyframes", "a count >= 0");
+  if (!(min_age_s >= 0)) fail("min_age_s", "a time >= 0");
+  if (!(max_view_angle_deg >= 0 && max_view_angle_deg < 180)) fail("max_view_angle_deg", "0 (no test) or an angle in (0, 180)");
   if (min_votes < 1) fail("min_votes", "a count >= 1");
   if (!(min_vote_fraction >= 0 && min_vote_fraction <= 1)) fail("min_vote_fraction", "a fraction in [0, 1]");
   if (!(border_px >= 0)) fail("border_px", "a distance >= 0");
@@ -32,6 +34,8 @@ VoteOptions ReadVoteOptions(const nlohmann::json& object, const std::string& sou
   if (object.is_null()) return options;
   io::JsonFields fields(object, kPath, source);
   fields.Read("exclude_recent_keyframes", &options.exclude_recent_keyframes);
+  fields.Read("min_age_s", &options.min_age_s);
+  fields.Read("max_view_angle_deg", &options.max_view_angle_deg);
   fields.Read("min_votes", &options.min_votes);
   fields.Read("min_vote_fraction", &options.min_vote_fraction);
   fields.Read("border_px", &options.border_px);
@@ -44,6 +48,8 @@ VoteOptions ReadVoteOptions(const nlohmann::json& object, const std::string& sou
 
 nlohmann::json ToJson(const VoteOptions& o) {
   return {{"exclude_recent_keyframes", o.exclude_recent_keyframes},
+          {"min_age_s", o.min_age_s},
+          {"max_view_angle_deg", o.max_view_angle_deg},
           {"min_votes", o.min_votes},
           {"min_vote_fraction", o.min_vote_fraction},
           {"border_px", o.border_px},
@@ -86,7 +92,8 @@ void KeyframeVoter::Update(const odometry::GlobalMap& map) {
   }
 }
 
-VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::Rigid3d& world_from_cam) {
+VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::Rigid3d& world_from_cam,
+                               std::int64_t now_ns) {
   Update(map);
   VoteResult result;
   result.votes_per_keyframe.assign(std::max(bounds_.size(), map.keyframes().size()), 0);
@@ -101,6 +108,9 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
   const Eigen::Vector3d planes[4] = {Eigen::Vector3d(1, 0, -a).normalized(), Eigen::Vector3d(-1, 0, b).normalized(),
                                      Eigen::Vector3d(0, 1, -c).normalized(), Eigen::Vector3d(0, -1, d).normalized()};
   const auto& landmarks = map.landmarks();
+  const bool check_view_angle = options_.max_view_angle_deg > 0;
+  const double cos_max_view_angle = std::cos(options_.max_view_angle_deg * M_PI / 180);
+  const Eigen::Vector3d camera_centre = world_from_cam.translation;
   for (size_t k = 0; k < bounds_.size(); ++k) {
     const auto& bound = bounds_[k];
     if (bound.landmarks.empty()) continue;
@@ -110,19 +120,32 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
     for (const auto& n : planes) outside = outside || n.dot(centre) < -bound.radius_m;
     if (outside) continue;
     int votes = 0;
+    const Eigen::Vector3d keyframe_centre = map.keyframes()[k].world_from_cam.translation;
     for (int i : bound.landmarks) {
-      const Eigen::Vector3d p = r * landmarks[static_cast<size_t>(i)].point_in_world + t;
+      const Eigen::Vector3d& point_in_world = landmarks[static_cast<size_t>(i)].point_in_world;
+      const Eigen::Vector3d p = r * point_in_world + t;
       if (p.z() < options_.min_depth_m || p.z() <= 0) continue;
       if (options_.max_depth_m > 0 && p.z() > options_.max_depth_m) continue;
       const double u = camera_.fx_px * p.x() / p.z() + camera_.cx_px;
       const double v = camera_.fy_px * p.y() / p.z() + camera_.cy_px;
-      if (u >= u_min && u <= u_max && v >= v_min && v <= v_max) ++votes;
+      if (!(u >= u_min && u <= u_max && v >= v_min && v <= v_max)) continue;
+      if (check_view_angle) {
+        const Eigen::Vector3d from_keyframe = point_in_world - keyframe_centre, from_camera = point_in_world - camera_centre;
+        if (from_keyframe.dot(from_camera) < cos_max_view_angle * from_keyframe.norm() * from_camera.norm()) continue;
+      }
+      ++votes;
     }
     result.num_projected += static_cast<int>(bound.landmarks.size());
     result.votes_per_keyframe[k] = votes;
   }
   const int newest = static_cast<int>(map.keyframes().size()) - 1;
-  const int last_candidate = newest - options_.exclude_recent_keyframes;
+  int last_candidate = newest - options_.exclude_recent_keyframes;
+  if (now_ns >= 0) {
+    const auto min_age_ns = static_cast<std::int64_t>(options_.min_age_s * 1e9);
+    while (last_candidate >= 0 && map.keyframes()[static_cast<size_t>(last_candidate)].timestamp_ns > now_ns - min_age_ns) {
+      --last_candidate;
+    }
+  }
   int best = -1;
   for (int k = 0; k <= last_candidate && k < static_cast<int>(result.votes_per_keyframe.size()); ++k) {
     // Ties go to the older keyframe (strict >), which keeps the result independent of ordering.
@@ -131,7 +154,8 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
     }
   }
   if (best < 0) {
-    result.message = "no keyframe older than the newest " + std::to_string(options_.exclude_recent_keyframes);
+    result.message = "no keyframe older than the newest " + std::to_string(options_.exclude_recent_keyframes) +
+                     " and min_age_s";
     return result;
   }
   result.keyframe_index = best;

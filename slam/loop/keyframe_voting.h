@@ -6,6 +6,7 @@
 // (per-keyframe bounds), so the cost follows what can be seen rather than the map's size.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -19,6 +20,9 @@ namespace loopbench::loop {
 struct VoteOptions {
   // The newest this many keyframes never become candidates: they are being tracked, not revisited.
   int exclude_recent_keyframes = 10;
+  // ... nor do keyframes younger than this (s; when Vote gets the current time): a place seen a
+  // few seconds ago is still being tracked; eval's ground-truth loops start at 5 s apart too.
+  double min_age_s = 5.0;
   // A candidate needs at least this many votes (landmarks projected into the image).
   int min_votes = 20;
   // ... and at least this fraction of its own landmarks in the image (votes / its landmarks):
@@ -32,6 +36,12 @@ struct VoteOptions {
   // Landmarks farther than this do not vote (m; 0 = no limit): a far point lands in the image
   // from almost anywhere along the view direction.
   double max_depth_m = 0;
+  // A landmark votes only when the current camera sees it from a direction within this angle of
+  // the direction its keyframe saw it from (deg; 0 = no test, the seed's literal rule). Eq. (9)
+  // has no occlusion or surface test, so a large early keyframe wins votes from behind walls and
+  // from the far side of the room; a textured patch seen from beyond ~45 deg off its first view
+  // no longer matches anyway.
+  double max_view_angle_deg = 45;
 
   // InputError naming the field for a value out of range.
   void Check() const;
@@ -61,7 +71,8 @@ class KeyframeVoter {
   // Eq. (8)-(9) for the pose `world_from_cam`. Landmarks carry keyframe_index in
   // [0, map.keyframes().size()); the per-keyframe bounds are updated incrementally for the
   // landmarks added since the last call. Call Reset() after landmarks move (loop closing).
-  VoteResult Vote(const odometry::GlobalMap& map, const geometry::Rigid3d& world_from_cam);
+  // `now_ns`: the current frame's time, for min_age_s (-1 = no age test).
+  VoteResult Vote(const odometry::GlobalMap& map, const geometry::Rigid3d& world_from_cam, std::int64_t now_ns = -1);
 
   // Drops the per-keyframe bounds; the next Vote rebuilds them.
   void Reset();

@@ -63,19 +63,21 @@ cv::Mat Localizer::Thumbnail(const cv::Mat& image) const {
   return small;
 }
 
-LocalizeResult Localizer::Localize(const cv::Mat& left, const odometry::GlobalMap& map, std::uint64_t stream) {
+LocalizeResult Localizer::Localize(const cv::Mat& left, const odometry::GlobalMap& map, std::uint64_t stream,
+                                   int num_keyframes) {
   const auto& keyframes = map.keyframes();
   if (thumbnails_.size() > keyframes.size()) thumbnails_.clear();
   for (size_t k = thumbnails_.size(); k < keyframes.size(); ++k) thumbnails_.push_back(Thumbnail(keyframes[k].left));
   LocalizeResult result;
-  if (keyframes.empty()) {
+  const size_t count = num_keyframes < 0 ? keyframes.size() : std::min(keyframes.size(), static_cast<size_t>(num_keyframes));
+  if (count == 0) {
     result.message = "no keyframes";
     return result;
   }
   const cv::Mat query = Thumbnail(left);
-  std::vector<double> scores(keyframes.size());
-  for (size_t k = 0; k < keyframes.size(); ++k) scores[k] = query.dot(thumbnails_[k]);
-  std::vector<int> order(keyframes.size());
+  std::vector<double> scores(count);
+  for (size_t k = 0; k < count; ++k) scores[k] = query.dot(thumbnails_[k]);
+  std::vector<int> order(count);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return scores[static_cast<size_t>(a)] > scores[static_cast<size_t>(b)]; });
   int best_inliers = -1;

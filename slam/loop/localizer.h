@@ -50,8 +50,11 @@ class Localizer {
   Localizer(LocalizeOptions options, const LoopVerifier* verifier);
 
   // Thumbnails of keyframes added since the last call are computed here, so call it with the
-  // same (growing) map; keyframe images never change.
-  LocalizeResult Localize(const cv::Mat& left, const odometry::GlobalMap& map, std::uint64_t stream);
+  // same (growing) map; keyframe images never change. Only keyframes [0, num_keyframes) are
+  // candidates (-1 = all): after a tracking loss the keyframes made since belong to the lost
+  // segment, whose poses are in the wrong frame.
+  LocalizeResult Localize(const cv::Mat& left, const odometry::GlobalMap& map, std::uint64_t stream,
+                          int num_keyframes = -1);
 
   // The thumbnail the cheap score uses: grey, area-resized, zero mean, unit norm (CV_32F).
   cv::Mat Thumbnail(const cv::Mat& image) const;

@@ -1,5 +1,7 @@
 #include "slam/loop/loop_verifier.h"
 
+#include <opencv2/video/tracking.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -26,6 +28,10 @@ void VerifyOptions::Check() const {
   if (!(max_rms_px > 0)) fail("max_rms_px", "a distance > 0");
   if (!(max_position_jump_m >= 0)) fail("max_position_jump_m", "0 (no bound) or a distance > 0");
   if (!(max_rotation_jump_deg >= 0)) fail("max_rotation_jump_deg", "0 (no bound) or an angle > 0");
+  if (guided_window_px < 5 || guided_window_px % 2 == 0) fail("guided_window_px", "an odd size >= 5");
+  if (guided_pyramid_levels < 1 || guided_pyramid_levels > 6) fail("guided_pyramid_levels", "a level count in [1, 6]");
+  if (!(guided_max_offset_px > 0)) fail("guided_max_offset_px", "a distance > 0");
+  if (!(guided_max_forward_backward_px > 0)) fail("guided_max_forward_backward_px", "a distance > 0");
 }
 
 odometry::PoseRansacOptions VerifyOptions::PoseOptions() const {
@@ -42,6 +48,7 @@ VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string&
   VerifyOptions options;
   if (object.is_null()) return options;
   io::JsonFields fields(object, kPath, source);
+  fields.Read("match_landmark_pixels", &options.match_landmark_pixels);
   fields.Read("max_corner_distance_px", &options.max_corner_distance_px);
   fields.Read("max_reprojection_px", &options.max_reprojection_px);
   fields.Read("minimal_solver", &options.minimal_solver);
@@ -52,13 +59,19 @@ VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string&
   fields.Read("max_rms_px", &options.max_rms_px);
   fields.Read("max_position_jump_m", &options.max_position_jump_m);
   fields.Read("max_rotation_jump_deg", &options.max_rotation_jump_deg);
+  fields.Read("guided_klt", &options.guided_klt);
+  fields.Read("guided_window_px", &options.guided_window_px);
+  fields.Read("guided_pyramid_levels", &options.guided_pyramid_levels);
+  fields.Read("guided_max_offset_px", &options.guided_max_offset_px);
+  fields.Read("guided_max_forward_backward_px", &options.guided_max_forward_backward_px);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
   return options;
 }
 
 nlohmann::json ToJson(const VerifyOptions& o) {
-  return {{"max_corner_distance_px", o.max_corner_distance_px},
+  return {{"match_landmark_pixels", o.match_landmark_pixels},
+          {"max_corner_distance_px", o.max_corner_distance_px},
           {"max_reprojection_px", o.max_reprojection_px},
           {"minimal_solver", o.minimal_solver},
           {"max_iterations", o.max_iterations},
@@ -67,7 +80,12 @@ nlohmann::json ToJson(const VerifyOptions& o) {
           {"min_inlier_ratio", o.min_inlier_ratio},
           {"max_rms_px", o.max_rms_px},
           {"max_position_jump_m", o.max_position_jump_m},
-          {"max_rotation_jump_deg", o.max_rotation_jump_deg}};
+          {"max_rotation_jump_deg", o.max_rotation_jump_deg},
+          {"guided_klt", o.guided_klt},
+          {"guided_window_px", o.guided_window_px},
+          {"guided_pyramid_levels", o.guided_pyramid_levels},
+          {"guided_max_offset_px", o.guided_max_offset_px},
+          {"guided_max_forward_backward_px", o.guided_max_forward_backward_px}};
 }
 
 const odometry::Landmark* FindLandmark(const odometry::GlobalMap& map, std::int64_t id) {
@@ -99,14 +117,63 @@ VerifyResult LoopVerifier::Verify(const cv::Mat& current_left, const odometry::K
                                   const odometry::GlobalMap& map,
                                   const std::optional<geometry::Rigid3d>& world_from_cam_prior,
                                   std::uint64_t stream) const {
-  const CornerMatchResult matched = matcher_.Match(keyframe.left, current_left);
-  if (!matched.success) {
-    VerifyResult result;
+  const CornerMatchResult matched = options_.match_landmark_pixels
+                                        ? matcher_.Match(keyframe.left, keyframe.corners_px, current_left)
+                                        : matcher_.Match(keyframe.left, current_left);
+  VerifyResult result;
+  if (matched.success) {
+    result = VerifyMatches(matched.matches, keyframe, map, world_from_cam_prior, stream);
+  } else {
     result.keyframe_index = keyframe.keyframe_index;
     result.message = "corner matcher: " + matched.message;
-    return result;
   }
-  return VerifyMatches(matched.matches, keyframe, map, world_from_cam_prior, stream);
+  if (!options_.guided_klt) return result;
+  // Predict from the matcher's pose when RANSAC found one, else from the odometry.
+  const bool has_loop_pose = result.num_inliers > 0 && !result.inlier_landmark_ids.empty();
+  if (!has_loop_pose && !world_from_cam_prior) return result;
+  const geometry::Rigid3d& predict_from = has_loop_pose ? result.world_from_cam : *world_from_cam_prior;
+  VerifyResult guided =
+      VerifyMatches(GuidedMatches(current_left, keyframe, map, predict_from), keyframe, map, world_from_cam_prior, stream);
+  guided.guided = true;
+  guided.num_matches += result.num_matches;
+  // The better of the two: accepted beats rejected, then more inliers.
+  const bool better = guided.success != result.success ? guided.success : guided.num_inliers > result.num_inliers;
+  return better ? guided : result;
+}
+
+std::vector<PointMatch> LoopVerifier::GuidedMatches(const cv::Mat& current_left, const odometry::Keyframe& keyframe,
+                                                    const odometry::GlobalMap& map,
+                                                    const geometry::Rigid3d& world_from_cam) const {
+  const geometry::Rigid3d cam_from_world = world_from_cam.Inverse();
+  std::vector<cv::Point2f> from, predicted;
+  for (size_t c = 0; c < keyframe.landmark_ids.size(); ++c) {
+    const odometry::Landmark* landmark = FindLandmark(map, keyframe.landmark_ids[c]);
+    if (!landmark) continue;
+    const auto px = camera_.Project(cam_from_world * landmark->point_in_world);
+    if (!px || px->x() < 0 || px->y() < 0 || px->x() > camera_.width_px - 1 || px->y() > camera_.height_px - 1) continue;
+    from.push_back(keyframe.corners_px[c]);
+    predicted.emplace_back(static_cast<float>(px->x()), static_cast<float>(px->y()));
+  }
+  std::vector<PointMatch> matches;
+  if (from.empty()) return matches;
+  const cv::Size window(options_.guided_window_px, options_.guided_window_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  std::vector<cv::Point2f> tracked = predicted, back = from;
+  std::vector<unsigned char> ok_forward, ok_backward;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(keyframe.left, current_left, from, tracked, ok_forward, error, window,
+                           options_.guided_pyramid_levels - 1, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(current_left, keyframe.left, tracked, back, ok_backward, error, window,
+                           options_.guided_pyramid_levels - 1, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  const double max_offset_sq = options_.guided_max_offset_px * options_.guided_max_offset_px;
+  const double max_fb_sq = options_.guided_max_forward_backward_px * options_.guided_max_forward_backward_px;
+  for (size_t i = 0; i < from.size(); ++i) {
+    if (!ok_forward[i] || !ok_backward[i]) continue;
+    const cv::Point2f offset = tracked[i] - predicted[i], fb = back[i] - from[i];
+    if (offset.dot(offset) > max_offset_sq || fb.dot(fb) > max_fb_sq) continue;
+    matches.push_back({from[i], tracked[i], MatchOrigin::kKlt});
+  }
+  return matches;
 }
 
 VerifyResult LoopVerifier::VerifyMatches(const std::vector<PointMatch>& matches, const odometry::Keyframe& keyframe,

@@ -22,6 +22,12 @@
 namespace loopbench::loop {
 
 struct VerifyOptions {
+  // The matcher takes the keyframe's landmark pixels as the keyframe image's corners, so every
+  // match is a 2-D/3-D correspondence. false = the seed's literal order: the matcher detects its
+  // own Harris corners and a match counts when its keyframe corner lies within
+  // max_corner_distance_px of a landmark (most land elsewhere: tracked landmarks sit at KLT
+  // positions, not at Harris maxima of the keyframe).
+  bool match_landmark_pixels = true;
   // A matched keyframe corner stands for the keyframe's landmark within this distance of it (px):
   // the matcher detects its own Harris corners, which coincide with the keyframe's up to the
   // tracker's sub-pixel offsets.
@@ -38,10 +44,29 @@ struct VerifyOptions {
   // ... whose RMS reprojection error is at most this (px).
   double max_rms_px = 1.5;
   // Consistency with the odometry's pose (R_f, t_f), when one is given: the correction may move
-  // the camera by at most this much (m; 0 = no bound) ...
-  double max_position_jump_m = 0;
+  // the camera by at most this much (m; 0 = no bound) ... Voting needs a pose good enough for the
+  // projections to land, so a true loop never needs a large jump, while a look-alike place that
+  // agrees with itself (a repeated desk, a twin corridor) does: 1 m is 2 % of the 50 m office run.
+  double max_position_jump_m = 1.0;
   // ... and turn it by at most this much (deg; 0 = no bound).
-  double max_rotation_jump_deg = 0;
+  double max_rotation_jump_deg = 15;
+
+  // Guided stage (not in the seed): after the corner matcher, every landmark of the keyframe is
+  // projected into the current image with a pose -- the matcher's loop pose when it found one,
+  // else the odometry's prior -- and tracked there by pyramidal KLT from its keyframe pixel,
+  // started at the projection; the pose is then estimated again from these correspondences and
+  // kept when it has more inliers. The corner matcher needs distinctive corners on both sides of
+  // a wide baseline; with a pose to predict from, each landmark only has to be found near where
+  // it should be, which works on repetitive bricks and bare walls too.
+  bool guided_klt = true;
+  // KLT window (px, odd) and pyramid levels of the guided stage.
+  int guided_window_px = 21;
+  int guided_pyramid_levels = 3;
+  // A track may end at most this far from its projection (px): the pose it was predicted from
+  // is good to a few pixels, so a far track is a wrong one.
+  double guided_max_offset_px = 25;
+  // Forward-backward check of each guided track (px).
+  double guided_max_forward_backward_px = 1.0;
 
   // InputError naming the field for a value out of range.
   void Check() const;
@@ -59,6 +84,7 @@ struct VerifyResult {
   int num_matches = 0;          // corner matcher correspondences
   int num_correspondences = 0;  // of them, keyframe corners that are landmarks (2-D/3-D pairs)
   int num_inliers = 0;          // RANSAC inliers
+  bool guided = false;          // the pose came from the guided stage
   double inlier_ratio = 0;
   double rms_px = 0;
   geometry::Rigid3d world_from_cam;  // (R_b, t_b) as a pose, valid when RANSAC found consensus
@@ -88,6 +114,10 @@ class LoopVerifier {
   const VerifyOptions& options() const { return options_; }
 
  private:
+  // The guided stage's correspondences (`a` the keyframe pixel of a landmark, `b` its track).
+  std::vector<PointMatch> GuidedMatches(const cv::Mat& current_left, const odometry::Keyframe& keyframe,
+                                        const odometry::GlobalMap& map, const geometry::Rigid3d& world_from_cam) const;
+
   VerifyOptions options_;
   CornerMatcher matcher_;
   geometry::PinholeCamera camera_;

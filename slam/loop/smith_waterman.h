@@ -27,8 +27,11 @@ namespace loopbench::loop {
 
 struct SequenceOptions {
   // Subtracted from every (cleaned) similarity: unrelated pairs must score below zero so that
-  // streaks stand out and random alignments die out.
-  double match_offset = 0.05;
+  // streaks stand out and random alignments die out. Measured on office_320 (corridor
+  // vocabulary): 0.05 lets shuffled matrices align (null Gumbel location 3.9) and recall at 100 %
+  // precision is 0.32; 0.1 brings the null to 0.55 and recall to 0.67; 0.15 and 0.2 cut real
+  // streaks short (0.54, 0.34).
+  double match_offset = 0.1;
   // alpha: the most a single unmatched pair costs inside a sequence (gaps: occlusion, blur).
   double gap_penalty = 0.05;
   // Consecutive non-scoring cells (below match_offset, or one-to-many steps) a sequence may
@@ -42,8 +45,10 @@ struct SequenceOptions {
   int min_separation = 10;
   // Sequences covering fewer pairs than this are dropped.
   int min_length = 3;
-  // Sequences extracted at most (each one's cells are blocked before the next search).
-  int max_sequences = 20;
+  // Sequences extracted at most (each one's cells are blocked before the next search). Five laps
+  // give up to ten lap-against-lap streaks, each split where the views differ: 20 left streaks
+  // unsearched on office_320; the search stops earlier when no cell scores.
+  int max_sequences = 100;
   // Cells within this distance (rows/columns) of an extracted sequence are blocked too, so the
   // next search does not find the same streak shifted by one.
   int block_radius = 2;

@@ -43,6 +43,8 @@ class GlobalMap {
   void UpdatePoint(std::int64_t id, const Eigen::Vector3d& point_in_world);
   void AddKeyframe(Keyframe keyframe) { keyframes_.push_back(std::move(keyframe)); }
   const std::vector<Landmark>& landmarks() const { return landmarks_; }
+  // For loop closing and relocalization, which move landmarks with their keyframes.
+  std::vector<Landmark>& mutable_landmarks() { return landmarks_; }
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
   std::vector<Keyframe>& mutable_keyframes() { return keyframes_; }
 

@@ -122,6 +122,11 @@ class StereoOdometry {
   const GlobalMap& global_map() const { return global_map_; }
   GlobalMap& mutable_global_map() { return global_map_; }
   const LocalMap& local_map() const { return local_map_; }
+  // Loop closing and relocalization move the current pose and the local map's landmarks (with
+  // their keyframes); tracking continues from there at the next frame.
+  LocalMap& mutable_local_map() { return local_map_; }
+  void SetPose(const geometry::Rigid3d& world_from_cam) { world_from_cam_ = world_from_cam; }
+  const geometry::Rigid3d& pose() const { return world_from_cam_; }
 
  private:
   // Triangulates a new local map at this frame (seed 000 fig. 3, step 1) and stores the keyframe.

@@ -1,9 +1,19 @@
 #include "slam/pipeline/slam_system.h"
 
+#include <chrono>
+#include <cmath>
+
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 
 namespace loopbench::pipeline {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
 
 SlamOptions ReadSlamOptions(const nlohmann::json& config, const std::string& source) {
   SlamOptions options;
@@ -11,20 +21,160 @@ SlamOptions ReadSlamOptions(const nlohmann::json& config, const std::string& sou
   io::JsonFields fields(config, "", source);
   const nlohmann::json& features = fields.Child("features");
   const nlohmann::json& odometry = fields.Child("odometry");
+  const nlohmann::json& loop = fields.Child("loop");
+  const nlohmann::json& closing = fields.Child("closing");
   fields.Finish();
   options.odometry = odometry::ReadOdometryOptions(features, odometry, source);
+  options.loop = ReadLoopOptions(loop, source);
+  options.closing = closing::ReadClosingOptions(closing, source);
   return options;
 }
 
-nlohmann::json ToJson(const SlamOptions& options) { return odometry::ToJson(options.odometry); }
+nlohmann::json ToJson(const SlamOptions& options) {
+  nlohmann::json json = odometry::ToJson(options.odometry);
+  json["loop"] = ToJson(options.loop);
+  json["closing"] = closing::ToJson(options.closing);
+  return json;
+}
 
 SlamSystem::SlamSystem(const geometry::StereoRig& rig, const SlamOptions& options,
                        const geometry::Rigid3d& world_from_first_cam)
-    : options_(options), odometry_(rig, options.odometry, world_from_first_cam) {}
+    : options_(options),
+      odometry_(rig, options.odometry, world_from_first_cam),
+      voter_(options.loop.voting, rig.camera),
+      verifier_(options.loop.verify, options.loop.corner, rig.camera),
+      localizer_(options.loop.localize, &verifier_) {
+  options_.loop.Check();
+  options_.closing.Check();
+}
 
-odometry::FrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left,
-                                               const cv::Mat& right) {
-  return odometry_.ProcessFrame(frame_index, timestamp_ns, left, right);
+SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left,
+                                         const cv::Mat& right) {
+  SlamFrameResult result;
+  result.odometry = odometry_.ProcessFrame(frame_index, timestamp_ns, left, right);
+  if (previous_world_from_cam_) {
+    path_since_closing_m_ += (result.odometry.world_from_cam.translation - previous_world_from_cam_->translation).norm();
+  }
+  const auto& keyframes = global_map().keyframes();
+  // A loss starts a segment in a frame of its own (the odometry restarts at the last pose it
+  // knew, which after a kidnap is wrong); its first keyframe is the one made at this frame.
+  if (result.odometry.tracking_lost && lost_first_keyframe_ < 0 && options_.loop.relocalize_every_frames > 0) {
+    lost_first_keyframe_ = static_cast<int>(keyframes.size()) - 1;
+    lost_since_frame_ = frame_index;
+  }
+  if (lost_first_keyframe_ >= 0) {
+    if ((frame_index - lost_since_frame_) % options_.loop.relocalize_every_frames == 0) {
+      RunRelocalization(frame_index, left, &result);
+    }
+  } else if (options_.loop.vote_enabled && frame_index % options_.loop.vote_every_frames == 0) {
+    RunVoting(frame_index, timestamp_ns, left, &result);
+  }
+  result.lost = lost_first_keyframe_ >= 0;
+  result.world_from_cam = odometry_.pose();
+  previous_world_from_cam_ = result.world_from_cam;
+  anchors_.push_back(closing::AnchorFrame(frame_index, timestamp_ns, result.world_from_cam, keyframes.back()));
+  return result;
+}
+
+void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, SlamFrameResult* result) {
+  auto start = std::chrono::steady_clock::now();
+  const geometry::Rigid3d world_from_cam_vo = odometry_.pose();
+  const loop::VoteResult vote = voter_.Vote(global_map(), world_from_cam_vo, timestamp_ns);
+  result->loop_times.vote_s = SecondsSince(start);
+  if (!vote.success) return;
+
+  start = std::chrono::steady_clock::now();
+  const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(vote.keyframe_index)];
+  const loop::VerifyResult verified =
+      verifier_.Verify(left, keyframe, global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+  result->loop_times.verify_s = SecondsSince(start);
+  LoopCandidate candidate;
+  candidate.query_frame = frame_index;
+  candidate.match_frame = keyframe.frame_index;
+  candidate.match_keyframe = vote.keyframe_index;
+  candidate.votes = vote.votes;
+  candidate.score = verified.num_inliers;
+  candidate.inliers = verified.num_inliers;
+  candidate.verified = verified.success;
+  candidate.message = verified.message;
+  const double max_jump_m = options_.loop.max_jump_m + options_.loop.max_jump_per_m * path_since_closing_m_;
+  const double max_turn_deg = options_.loop.max_turn_deg + options_.loop.max_turn_per_m_deg * path_since_closing_m_;
+  candidate.accepted = verified.success && verified.position_jump_m <= max_jump_m && verified.rotation_jump_deg <= max_turn_deg;
+  if (verified.success && !candidate.accepted) {
+    candidate.message = "correction " + std::to_string(verified.position_jump_m) + " m, " +
+                        std::to_string(verified.rotation_jump_deg) + " deg exceeds the drift bound " +
+                        std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
+  }
+  if (candidate.accepted && options_.loop.require_consistent_pair) {
+    const geometry::Rigid3d correction = verified.world_from_cam * world_from_cam_vo.Inverse();
+    const int previous_vote_frame = frame_index - options_.loop.vote_every_frames;
+    auto agrees = [&](const geometry::Rigid3d& expected) {
+      const geometry::Rigid3d delta = expected.Inverse() * correction;
+      return delta.translation.norm() <= options_.loop.consistency_m &&
+             geometry::RotationAngleRad(delta.rotation) * 180 / M_PI <= options_.loop.consistency_deg;
+    };
+    bool consistent = false;
+    if (last_closing_frame_ == previous_vote_frame) {
+      consistent = agrees(geometry::Rigid3d::Identity());  // the previous frame's closing already applied it
+    } else if (last_verified_frame_ == previous_vote_frame && last_verified_correction_) {
+      consistent = agrees(*last_verified_correction_);
+    }
+    last_verified_correction_ = correction;
+    last_verified_frame_ = frame_index;
+    if (!consistent) {
+      candidate.accepted = false;
+      candidate.message = "verified, waiting for a consistent loop at the next voting frame";
+    }
+  }
+  candidate.correspondences = verified.num_correspondences;
+  candidate.rms_px = verified.rms_px;
+  candidate.position_jump_m = verified.position_jump_m;
+  candidate.rotation_jump_deg = verified.rotation_jump_deg;
+  candidate.world_from_cam_loop = verified.world_from_cam;
+
+  const bool due = last_closing_frame_ < 0 || frame_index - last_closing_frame_ >= options_.loop.min_frames_between_closings;
+  if (candidate.accepted && options_.closing.enabled && due) {
+    start = std::chrono::steady_clock::now();
+    // The odometry made this frame a keyframe: it is the ring's last node itself.
+    const bool current_is_keyframe = result->odometry.is_keyframe;
+    closing::ClosingResult closed = closing::CloseLoop(&odometry_.mutable_global_map(), vote.keyframe_index,
+                                                       world_from_cam_vo, verified.world_from_cam, options_.closing,
+                                                       current_is_keyframe);
+    if (closed.success) {
+      closing::CorrectLandmarks(closed, &odometry_.mutable_local_map().landmarks);
+      odometry_.SetPose(closed.world_from_current);
+      voter_.Reset();
+      last_closing_frame_ = frame_index;
+      path_since_closing_m_ = 0;
+      ++num_closings_;
+      result->closed = true;
+      result->closing = std::move(closed);
+    } else {
+      candidate.message = "closing failed: " + closed.message;
+    }
+    result->loop_times.closing_s = SecondsSince(start);
+  }
+  candidates_.push_back(candidate);
+  result->loop = std::move(candidate);
+}
+
+void SlamSystem::RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  const loop::LocalizeResult localized =
+      localizer_.Localize(left, global_map(), static_cast<std::uint64_t>(frame_index), lost_first_keyframe_);
+  if (localized.success) {
+    // The segment's frame differs from the map's by one rigid motion: the one that takes the
+    // odometry's pose of this frame onto the localized pose.
+    const geometry::Rigid3d world_from_segment = localized.verification.world_from_cam * odometry_.pose().Inverse();
+    closing::MoveSegment(&odometry_.mutable_global_map(), lost_first_keyframe_, world_from_segment,
+                         &odometry_.mutable_local_map().landmarks);
+    odometry_.SetPose(localized.verification.world_from_cam);
+    voter_.Reset();
+    lost_first_keyframe_ = -1;
+    lost_since_frame_ = -1;
+    result->relocalized = true;
+  }
+  result->loop_times.localize_s = SecondsSince(start);
 }
 
 }  // namespace loopbench::pipeline

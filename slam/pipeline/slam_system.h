@@ -1,35 +1,110 @@
-// SlamSystem: frames in, poses / keyframes / map out. Today the front end of seed 000 §II
-// (stereo odometry); loop detection (§III) and closing (§IV) plug in here.
+// SlamSystem: frames in, poses / keyframes / loops / map out. The front end of seed 000 §II
+// (stereo odometry), then per frame the loop stage of §IV: keyframe voting (eq. 8-9) with the
+// current pose, verification of the candidate by the corner matcher + P3P, closing of every
+// accepted loop (cycle distribution or pose graph, "closing"), and relocalization against the
+// keyframe database after a tracking loss (§II-D).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "slam/closing/closed_trajectory.h"
+#include "slam/closing/closing_options.h"
+#include "slam/closing/loop_closer.h"
+#include "slam/loop/keyframe_voting.h"
+#include "slam/loop/localizer.h"
+#include "slam/loop/loop_verifier.h"
 #include "slam/odometry/stereo_odometry.h"
+#include "slam/pipeline/loop_options.h"
 
 namespace loopbench::pipeline {
 
 struct SlamOptions {
   odometry::OdometryOptions odometry;  // config keys "features" and "odometry"
+  LoopOptions loop;                    // "loop"
+  closing::ClosingOptions closing;     // "closing"
 };
 
-// The whole config object: {"features": {"harris", "stereo"}, "odometry": {"tracking", "pose",
-// "keyframe"}}; an unknown key at any level is an InputError naming `source` and the key.
+// The whole config object: {"features": {...}, "odometry": {...}, "loop": {...}, "closing": {...}};
+// an unknown key at any level is an InputError naming `source` and the key.
 SlamOptions ReadSlamOptions(const nlohmann::json& config, const std::string& source);
 nlohmann::json ToJson(const SlamOptions& options);
+
+// One entry of loops.json (eval/README.md): a candidate the voting scored this frame.
+struct LoopCandidate {
+  int query_frame = 0;
+  int match_frame = 0;     // the candidate keyframe's frame
+  int match_keyframe = 0;
+  std::string detector = "vote";
+  double score = 0;        // verification inliers (0 when it failed before RANSAC): the PR curve's order
+  int votes = 0;
+  bool verified = false;   // passed the verification's thresholds
+  bool accepted = false;   // verified and consistent: used for closing
+  int inliers = 0;
+  std::string message;     // why it was rejected
+  int correspondences = 0; // 2-D/3-D pairs the verification had
+  double rms_px = 0;
+  double position_jump_m = 0;    // |t_b - t_f|: how far the loop moves the current camera
+  double rotation_jump_deg = 0;  // angle of R_f^-1 R_b
+  geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
+};
+
+struct LoopStageTimes {
+  double vote_s = 0;
+  double verify_s = 0;
+  double closing_s = 0;
+  double localize_s = 0;
+};
+
+struct SlamFrameResult {
+  odometry::FrameResult odometry;       // the odometry's view (its pose before this frame's closing)
+  geometry::Rigid3d world_from_cam;     // the online estimate after this frame's loop stage
+  std::optional<LoopCandidate> loop;    // the voting's candidate, when there was one
+  bool closed = false;                  // a loop was closed at this frame
+  closing::ClosingResult closing;       // valid when closed
+  bool relocalized = false;             // the lost segment was moved onto the map at this frame
+  bool lost = false;                    // tracking was lost and not yet relocalized
+  LoopStageTimes loop_times;
+};
 
 class SlamSystem {
  public:
   SlamSystem(const geometry::StereoRig& rig, const SlamOptions& options, const geometry::Rigid3d& world_from_first_cam);
 
-  odometry::FrameResult ProcessFrame(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right);
+  SlamFrameResult ProcessFrame(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right);
 
   const odometry::GlobalMap& global_map() const { return odometry_.global_map(); }
+  // Every frame's pose as the map holds it now (frames follow their keyframes through closings).
+  io::StampedTrajectory ClosedTrajectory() const { return closing::ClosedTrajectory(anchors_, global_map()); }
+  const std::vector<LoopCandidate>& loop_candidates() const { return candidates_; }
+  int num_closings() const { return num_closings_; }
 
  private:
+  void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, SlamFrameResult* result);
+  void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
+
   SlamOptions options_;
   odometry::StereoOdometry odometry_;
+  loop::KeyframeVoter voter_;
+  loop::LoopVerifier verifier_;
+  loop::Localizer localizer_;
+  std::vector<closing::FrameAnchor> anchors_;
+  std::vector<LoopCandidate> candidates_;
+  int num_closings_ = 0;
+  int last_closing_frame_ = -1;
+  // Distance travelled (odometry) since the last closing, for the drift bound of LoopOptions.
+  double path_since_closing_m_ = 0;
+  std::optional<geometry::Rigid3d> previous_world_from_cam_;
+  // The last verified loop's correction world_from_cam_loop * cam_from_world_odometry, and its frame.
+  std::optional<geometry::Rigid3d> last_verified_correction_;
+  int last_verified_frame_ = -1;
+  // First keyframe of the segment tracked since a tracking loss, -1 while on the map.
+  int lost_first_keyframe_ = -1;
+  int lost_since_frame_ = -1;
 };
 
 }  // namespace loopbench::pipeline

@@ -96,12 +96,16 @@ int RunBench(const BenchArgs& args) {
     stages["tracking_fb"] = {{"ms_per_frame", ms / (n - 1)}, {"tracked_per_frame", tracked / (n - 1)}};
   }
   {
-    pipeline::SlamSystem system(rig, options, geometry::Rigid3d::Identity());
+    // The front end alone: the loop stage has its own figures (run.json's vote/verify/closing).
+    pipeline::SlamOptions frontend_options = options;
+    frontend_options.loop.vote_enabled = false;
+    frontend_options.loop.relocalize_every_frames = 0;
+    pipeline::SlamSystem system(rig, frontend_options, geometry::Rigid3d::Identity());
     double ms = 0;
     int keyframes = 0;
     for (int i = 0; i < n; ++i) {
       const auto start = Clock::now();
-      keyframes += system.ProcessFrame(i, i, lefts[static_cast<size_t>(i)], rights[static_cast<size_t>(i)]).is_keyframe;
+      keyframes += system.ProcessFrame(i, i, lefts[static_cast<size_t>(i)], rights[static_cast<size_t>(i)]).odometry.is_keyframe;
       ms += Ms(start);
     }
     stages["frontend_total"] = {{"ms_per_frame", ms / n}, {"frames_per_s", 1e3 * n / ms}, {"keyframes", keyframes}};

@@ -1,8 +1,11 @@
 // loopbench-slam run DATASET --out RUN [--config FILE] [--set key=value ...]
 // Runs the SLAM system over a dataset folder and writes the run folder of DESIGN.md:
-// config.json, trajectory.txt (TUM, every frame), keyframes.txt (TUM), run.json.
+// config.json, trajectory.txt (TUM, every frame, online), trajectory_closed.txt (TUM, every frame
+// as the map holds it after the last closing), keyframes.txt (TUM, final keyframe poses),
+// loops.json (every voting candidate, eval/README.md), run.json.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -71,8 +74,12 @@ int Run(const RunArgs& args) {
     io::WriteJsonFileAtomic(out / "run.json", run);
 
     pipeline::SlamSystem system(dataset.info().rig, options, world_from_first_cam);
-    io::StampedTrajectory trajectory, keyframes;
+    io::StampedTrajectory trajectory;
     odometry::StageTimes totals;
+    pipeline::LoopStageTimes loop_totals;
+    int verifications = 0, closings = 0, relocalizations = 0, lost_now = 0;
+    double max_closing_s = 0;
+    nlohmann::json relocalization_events = nlohmann::json::array();
     double read_s = 0;
     int lost_frames = 0, keyframe_count = 0;
     long long inlier_sum = 0;
@@ -87,11 +94,22 @@ int Run(const RunArgs& args) {
       const std::int64_t stamp_ns =
           has_groundtruth ? dataset.groundtruth()[static_cast<size_t>(i)].timestamp_ns
                           : static_cast<std::int64_t>(i * 1e9 / dataset.info().frame_rate_hz);
-      const odometry::FrameResult frame = system.ProcessFrame(i, stamp_ns, left, right);
-      trajectory.push_back({stamp_ns, frame.world_from_cam});
-      if (frame.is_keyframe) {
-        keyframes.push_back({stamp_ns, frame.world_from_cam});
-        ++keyframe_count;
+      const pipeline::SlamFrameResult slam_frame = system.ProcessFrame(i, stamp_ns, left, right);
+      const odometry::FrameResult& frame = slam_frame.odometry;
+      trajectory.push_back({stamp_ns, slam_frame.world_from_cam});
+      if (frame.is_keyframe) ++keyframe_count;
+      loop_totals.vote_s += slam_frame.loop_times.vote_s;
+      loop_totals.verify_s += slam_frame.loop_times.verify_s;
+      loop_totals.closing_s += slam_frame.loop_times.closing_s;
+      loop_totals.localize_s += slam_frame.loop_times.localize_s;
+      max_closing_s = std::max(max_closing_s, slam_frame.loop_times.closing_s);
+      verifications += slam_frame.loop.has_value();
+      closings += slam_frame.closed;
+      lost_now = slam_frame.lost;
+      if (slam_frame.relocalized) {
+        ++relocalizations;
+        if (relocalization_events.size() < 100) relocalization_events.push_back({{"frame", i}});
+        if (!args.quiet) std::fprintf(stderr, "%sloopbench-slam: frame %d: relocalized on the map\n", progress ? "\n" : "", i);
       }
       inlier_sum += frame.num_inliers;
       if (frame.tracking_lost) {
@@ -106,31 +124,69 @@ int Run(const RunArgs& args) {
       totals.pose_s += frame.times.pose_s;
       totals.total_s += frame.times.total_s;
       if (progress && (i % 10 == 0 || i + 1 == num_frames)) {
-        std::fprintf(stderr, "\rframe %d/%d  keyframes %d  inliers %d  %.0f frames/s   ", i + 1, num_frames,
-                     keyframe_count, frame.num_inliers, (i + 1) / std::max(1e-9, totals.total_s));
+        const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+        const double rate = (i + 1) / std::max(1e-9, elapsed_s);
+        std::fprintf(stderr, "\rframe %d/%d  keyframes %d  loops closed %d  %.0f frames/s  %.0f s left   ", i + 1,
+                     num_frames, keyframe_count, closings, rate, (num_frames - i - 1) / rate);
       }
     }
     if (progress) std::fprintf(stderr, "\n");
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     const std::string header = "world_from_left_cam, estimated online by loopbench-slam " + std::string(kLoopbenchVersion);
     io::WriteTumTrajectory(out / "trajectory.txt", trajectory, header);
-    io::WriteTumTrajectory(out / "keyframes.txt", keyframes, "keyframe poses, world_from_left_cam");
+    io::WriteTumTrajectory(out / "trajectory_closed.txt", system.ClosedTrajectory(),
+                           "world_from_left_cam after the last loop closing, loopbench-slam " + std::string(kLoopbenchVersion));
+    io::StampedTrajectory keyframes;
+    for (const auto& keyframe : system.global_map().keyframes()) keyframes.push_back({keyframe.timestamp_ns, keyframe.world_from_cam});
+    io::WriteTumTrajectory(out / "keyframes.txt", keyframes, "keyframe poses after the last loop closing, world_from_left_cam");
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const auto& c : system.loop_candidates()) {
+      candidates.push_back({{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"detector", c.detector},
+                            {"score", c.score}, {"verified", c.verified}, {"accepted", c.accepted}, {"inliers", c.inliers}});
+    }
+    io::WriteJsonFileAtomic(out / "loops.json", {{"schema", "loopbench.loops/1"}, {"candidates", candidates}});
+    // What loops.json (eval's format) has no room for: why a candidate was rejected, and the loop pose.
+    nlohmann::json details = nlohmann::json::array();
+    for (const auto& c : system.loop_candidates()) {
+      const auto& q = c.world_from_cam_loop.rotation;
+      const auto& t = c.world_from_cam_loop.translation;
+      details.push_back({{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"match_keyframe", c.match_keyframe},
+                         {"votes", c.votes}, {"correspondences", c.correspondences}, {"inliers", c.inliers},
+                         {"rms_px", c.rms_px}, {"position_jump_m", c.position_jump_m},
+                         {"rotation_jump_deg", c.rotation_jump_deg}, {"accepted", c.accepted}, {"message", c.message},
+                         {"world_from_cam_loop", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}}});
+    }
+    io::WriteJsonFileAtomic(out / "loop_candidates.json", {{"schema", "loopbench.loop_candidates/1"},
+                                                           {"pose_layout", "tx ty tz qx qy qz qw (TUM)"},
+                                                           {"candidates", details}});
     const double n = std::max(1, num_frames);
     auto stage = [n](double total_s) { return nlohmann::json{{"total_s", total_s}, {"mean_ms_per_frame", 1e3 * total_s / n}}; };
     run["status"] = "ok";
     run["timings"] = {{"read_images", stage(read_s)}, {"harris", stage(totals.harris_s)},
                       {"stereo", stage(totals.stereo_s)}, {"tracking", stage(totals.tracking_s)},
                       {"pose", stage(totals.pose_s)}, {"frontend_total", stage(totals.total_s)},
+                      {"vote", stage(loop_totals.vote_s)}, {"verify", stage(loop_totals.verify_s)},
+                      {"closing", stage(loop_totals.closing_s)}, {"localize", stage(loop_totals.localize_s)},
+                      {"mean_ms_per_verification", verifications ? 1e3 * loop_totals.verify_s / verifications : 0.0},
+                      {"mean_ms_per_closing", closings ? 1e3 * loop_totals.closing_s / closings : 0.0},
+                      {"max_ms_per_closing", 1e3 * max_closing_s},
                       {"wall_s", wall_s}};
+    int accepted = 0;
+    for (const auto& c : system.loop_candidates()) accepted += c.accepted;
+    run["loops"] = {{"method", options.closing.enabled ? options.closing.method : "none"},
+                    {"candidates", system.loop_candidates().size()}, {"accepted", accepted},
+                    {"closings", closings}, {"relocalizations", relocalizations},
+                    {"relocalization_events", relocalization_events}, {"lost_at_end", lost_now != 0}};
     run["keyframes"] = keyframe_count;
     run["landmarks"] = system.global_map().landmarks().size();
     run["mean_inliers"] = static_cast<double>(inlier_sum) / n;
     run["tracking_lost"] = {{"frames", lost_frames}, {"first_events", losses}};
     io::WriteJsonFileAtomic(out / "run.json", run);
     if (!args.quiet) {
-      std::printf("%d frames, %d keyframes, %d lost, front end %.2f ms/frame (%.0f frames/s) -> %s\n", num_frames,
-                  keyframe_count, lost_frames, 1e3 * totals.total_s / n, n / std::max(1e-9, totals.total_s),
-                  out.string().c_str());
+      std::printf("%d frames, %d keyframes, %d lost, %d relocalized, %d loops accepted, %d closed; front end %.2f ms/frame "
+                  "(%.0f frames/s) -> %s\n",
+                  num_frames, keyframe_count, lost_frames, relocalizations, accepted, closings, 1e3 * totals.total_s / n,
+                  n / std::max(1e-9, totals.total_s), out.string().c_str());
     }
     return 0;
   } catch (const InputError& e) {

@@ -88,6 +88,62 @@ TEST(LoopCloser, LeavesTheMapAloneOnABadKeyframe) {
   EXPECT_EQ(map.keyframes()[1].world_from_cam.translation, ring[1].translation);
 }
 
+TEST(LoopCloser, CurrentKeyframeEndsTheRingAtTheLoopPose) {
+  // The current frame is the newest keyframe itself (n - 1): the ring ends there, that keyframe
+  // moves onto the loop pose exactly (cycle) and the ring composes without an extra node.
+  constexpr int n = 12;
+  const auto truth = testing::TrueRing(n);
+  const auto vo = testing::DriftedRing(truth, 0.005, Eigen::Vector3d(0.01, 0, 0.02));
+  odometry::GlobalMap map = RingMap(vo);
+  const geometry::Rigid3d loop = vo[2] * (truth[2].Inverse() * truth[n - 1]);
+  const ClosingResult result = CloseLoop(&map, 2, vo[n - 1], loop, ClosingOptions{}, /*current_is_last_keyframe=*/true);
+  ASSERT_TRUE(result.success) << result.message;
+  EXPECT_EQ(result.ring_keyframes.size(), static_cast<size_t>(n - 2));
+  const auto& last = map.keyframes().back().world_from_cam;
+  EXPECT_LT((last.translation - loop.translation).norm(), 1e-12);
+  EXPECT_LT(geometry::RotationAngleRad(last.rotation.inverse() * loop.rotation), 1e-12);
+  EXPECT_LT((result.world_from_current.translation - loop.translation).norm(), 1e-12);
+  // A ring of the revisited keyframe alone cannot be closed this way.
+  odometry::GlobalMap small = RingMap(testing::TrueRing(1));
+  EXPECT_FALSE(CloseLoop(&small, 0, vo[0], vo[0], ClosingOptions{}, true).success);
+}
+
+TEST(LoopCloser, MoveLandmarkKeepsTheRefinementSumsInStep) {
+  odometry::Landmark landmark;
+  const Eigen::Vector3d a(1, 2, 3), b(1.2, 2.1, 2.9);
+  landmark.weighted_sum_in_world = 0.25 * a + 0.75 * b;
+  landmark.sum_weight = 1.0;
+  landmark.point_in_world = landmark.weighted_sum_in_world;
+  const geometry::Rigid3d move(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 1, 0.2).normalized())),
+                               Eigen::Vector3d(0.5, -0.1, 2));
+  MoveLandmark(move, &landmark);
+  EXPECT_LT((landmark.point_in_world - move * (0.25 * a + 0.75 * b)).norm(), 1e-12);
+  // The next stereo observation averages in the moved frame: the sums are those of moved points.
+  EXPECT_LT((landmark.weighted_sum_in_world - (0.25 * (move * a) + 0.75 * (move * b))).norm(), 1e-12);
+}
+
+TEST(LoopCloser, MoveSegmentMovesOnlyTheLostSegment) {
+  const auto ring = testing::TrueRing(6);
+  odometry::GlobalMap map = RingMap(ring);  // keyframes 0..5, two landmarks each
+  const odometry::GlobalMap before = map;
+  std::vector<odometry::Landmark> local = {before.landmarks()[8], before.landmarks()[2]};  // keyframes 4 and 1
+  const geometry::Rigid3d world_from_segment(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitY())),
+                                             Eigen::Vector3d(3, 0, -1));
+  EXPECT_EQ(MoveSegment(&map, 4, world_from_segment, &local), 2 * 2 + 1);
+  for (size_t k = 0; k < 6; ++k) {
+    const geometry::Rigid3d expected = k >= 4 ? world_from_segment * ring[k] : ring[k];
+    EXPECT_LT((map.keyframes()[k].world_from_cam.translation - expected.translation).norm(), 1e-12) << k;
+    for (size_t j = 0; j < 2; ++j) {
+      const size_t i = 2 * k + j;
+      const Eigen::Vector3d p = k >= 4 ? world_from_segment * before.landmarks()[i].point_in_world
+                                        : before.landmarks()[i].point_in_world;
+      EXPECT_LT((map.landmarks()[i].point_in_world - p).norm(), 1e-12) << i;
+    }
+  }
+  EXPECT_LT((local[0].point_in_world - world_from_segment * before.landmarks()[8].point_in_world).norm(), 1e-12);
+  EXPECT_EQ(local[1].point_in_world, before.landmarks()[2].point_in_world);
+}
+
 TEST(ClosedTrajectory, FramesFollowTheirKeyframesThroughAClosing) {
   constexpr int n = 12;
   const auto truth = testing::TrueRing(n);

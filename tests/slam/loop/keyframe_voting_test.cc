@@ -102,6 +102,45 @@ TEST(KeyframeVoting, RecentKeyframesAreNeverCandidates) {
   EXPECT_EQ(old.keyframe_index, 25);
 }
 
+TEST(KeyframeVoting, YoungKeyframesAreNeverCandidates) {
+  odometry::GlobalMap map = RoundRoomMap();
+  for (auto& keyframe : map.mutable_keyframes()) keyframe.timestamp_ns = std::int64_t{1'000'000'000} * keyframe.keyframe_index;
+  VoteOptions options;
+  options.exclude_recent_keyframes = 0;
+  options.min_votes = 1;
+  options.min_vote_fraction = 0;
+  options.min_age_s = 5.0;
+  KeyframeVoter voter(options, Camera());
+  // At keyframe 20's pose at t = 22 s the keyframes of the last 5 s (18..22) are out.
+  const std::int64_t now_ns = std::int64_t{22'000'000'000};
+  const VoteResult aged = voter.Vote(map, PoseAt(20 * kSpacingRad), now_ns);
+  ASSERT_TRUE(aged.success) << aged.message;
+  EXPECT_LE(aged.keyframe_index, 17);
+  EXPECT_EQ(aged.keyframe_index, 17);  // the nearest old neighbour still sees part of the view
+  // Without the current time there is no age test: keyframe 20 itself wins.
+  EXPECT_EQ(voter.Vote(map, PoseAt(20 * kSpacingRad)).keyframe_index, 20);
+}
+
+TEST(KeyframeVoting, LandmarksSeenFromFarOffTheirFirstViewDoNotVote) {
+  odometry::GlobalMap map = RoundRoomMap();
+  // Keyframe 0 looks along +x at the wall near (8, 0, 0). A camera at (5, 0, -5) looking at the
+  // same patch sees it about 59 deg off keyframe 0's direction.
+  const Eigen::Vector3d centre(5, 0, -5);
+  const Eigen::Vector3d z = (Eigen::Vector3d(8, 0, 0) - centre).normalized(), y(0, 1, 0);
+  Eigen::Matrix3d rotation;
+  rotation << y.cross(z), y, z;
+  const geometry::Rigid3d oblique(rotation, centre);
+  VoteOptions options;
+  options.max_view_angle_deg = 0;  // the seed's rule: no angle test
+  const int seed_votes = KeyframeVoter(options, Camera()).Vote(map, oblique).votes_per_keyframe[0];
+  options.max_view_angle_deg = 45;
+  const int angle_votes = KeyframeVoter(options, Camera()).Vote(map, oblique).votes_per_keyframe[0];
+  EXPECT_GT(seed_votes, 20);
+  EXPECT_LT(angle_votes, seed_votes / 4);
+  options.max_view_angle_deg = 80;  // a generous bound keeps them
+  EXPECT_EQ(KeyframeVoter(options, Camera()).Vote(map, oblique).votes_per_keyframe[0], seed_votes);
+}
+
 TEST(KeyframeVoting, LooksAwayGivesNoCandidate) {
   odometry::GlobalMap map = RoundRoomMap();
   KeyframeVoter voter(VoteOptions{}, Camera());

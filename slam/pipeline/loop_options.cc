@@ -1,0 +1,74 @@
+#include "slam/pipeline/loop_options.h"
+
+#include "slam/io/error.h"
+#include "slam/io/json_file.h"
+
+namespace loopbench::pipeline {
+namespace {
+
+constexpr const char* kPath = "loop";
+
+}  // namespace
+
+void LoopOptions::Check() const {
+  auto fail = [](const char* field, const std::string& expected) {
+    throw InputError("options", std::string(kPath) + "." + field, "expected " + expected);
+  };
+  if (vote_every_frames < 1) fail("vote_every_frames", "at least 1");
+  if (min_frames_between_closings < 1) fail("min_frames_between_closings", "at least 1");
+  if (!(max_jump_m >= 0)) fail("max_jump_m", "a distance >= 0");
+  if (!(max_jump_per_m >= 0)) fail("max_jump_per_m", "a ratio >= 0");
+  if (!(max_turn_deg >= 0)) fail("max_turn_deg", "an angle >= 0");
+  if (!(max_turn_per_m_deg >= 0)) fail("max_turn_per_m_deg", "an angle per metre >= 0");
+  if (!(consistency_m > 0)) fail("consistency_m", "a distance > 0");
+  if (!(consistency_deg > 0)) fail("consistency_deg", "an angle > 0");
+  if (relocalize_every_frames < 0) fail("relocalize_every_frames", "0 (never) or more");
+  voting.Check();
+  verify.Check();
+  corner.Check();
+  localize.Check();
+}
+
+LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& source) {
+  LoopOptions options;
+  if (object.is_null()) return options;
+  io::JsonFields fields(object, kPath, source);
+  fields.Read("vote_enabled", &options.vote_enabled);
+  fields.Read("vote_every_frames", &options.vote_every_frames);
+  fields.Read("min_frames_between_closings", &options.min_frames_between_closings);
+  fields.Read("max_jump_m", &options.max_jump_m);
+  fields.Read("max_jump_per_m", &options.max_jump_per_m);
+  fields.Read("max_turn_deg", &options.max_turn_deg);
+  fields.Read("max_turn_per_m_deg", &options.max_turn_per_m_deg);
+  fields.Read("require_consistent_pair", &options.require_consistent_pair);
+  fields.Read("consistency_m", &options.consistency_m);
+  fields.Read("consistency_deg", &options.consistency_deg);
+  fields.Read("relocalize_every_frames", &options.relocalize_every_frames);
+  options.voting = loop::ReadVoteOptions(fields.Child("vote"), source);
+  options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source);
+  options.corner = loop::ReadCornerMatcherOptions(fields.Child("corner"), source);
+  options.localize = loop::ReadLocalizeOptions(fields.Child("localize"), source);
+  fields.Finish();
+  io::CheckOptionsFrom(options, source);
+  return options;
+}
+
+nlohmann::json ToJson(const LoopOptions& o) {
+  return {{"vote_enabled", o.vote_enabled},
+          {"vote_every_frames", o.vote_every_frames},
+          {"min_frames_between_closings", o.min_frames_between_closings},
+          {"max_jump_m", o.max_jump_m},
+          {"max_jump_per_m", o.max_jump_per_m},
+          {"max_turn_deg", o.max_turn_deg},
+          {"max_turn_per_m_deg", o.max_turn_per_m_deg},
+          {"require_consistent_pair", o.require_consistent_pair},
+          {"consistency_m", o.consistency_m},
+          {"consistency_deg", o.consistency_deg},
+          {"relocalize_every_frames", o.relocalize_every_frames},
+          {"vote", loop::ToJson(o.voting)},
+          {"verify", loop::ToJson(o.verify)},
+          {"corner", loop::ToJson(o.corner)},
+          {"localize", loop::ToJson(o.localize)}};
+}
+
+}  // namespace loopbench::pipeline

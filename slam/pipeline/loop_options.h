@@ -1,0 +1,60 @@
+// Options of the loop stage of SlamSystem (JSON path "loop"): when voting, verification and
+// relocalization run, plus the options of each of them (loop.vote, loop.verify, loop.corner,
+// loop.localize).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "slam/loop/corner_matcher_options.h"
+#include "slam/loop/keyframe_voting.h"
+#include "slam/loop/localizer.h"
+#include "slam/loop/loop_verifier.h"
+
+namespace loopbench::pipeline {
+
+struct LoopOptions {
+  // Keyframe voting (seed 000 eq. 8-9) + verification + closing, online. false = odometry only.
+  bool vote_enabled = true;
+  // Vote (and verify a candidate) every k-th frame. 1: the seed votes at every frame, and the
+  // verified loops are what keeps the pose on the old map while a lap is revisited.
+  int vote_every_frames = 1;
+  // An accepted loop is closed only when the frame is at least this many frames after the last
+  // closing (1 = every accepted loop is closed): every closing re-anchors the whole ring.
+  int min_frames_between_closings = 1;
+  // A verified loop is accepted only when the correction it asks for fits the drift the odometry
+  // can have gathered since the last closing (or since the start): at most
+  // max_jump_m + max_jump_per_m * path (m) and max_turn_deg + max_turn_per_m_deg * path (deg),
+  // path = distance travelled since then. A wrong or badly conditioned loop pose asks for more.
+  // (The verifier's max_position_jump_m / max_rotation_jump_deg stay as absolute caps.)
+  double max_jump_m = 0.05;
+  double max_jump_per_m = 0.02;   // 2 % of the path: twice the odometry's drift on the office run
+  double max_turn_deg = 1.0;
+  double max_turn_per_m_deg = 0.5;  // the odometry drifts about 0.3 deg/m
+  // Temporal consistency: a verified loop is accepted only when the previous voting frame's
+  // loop agrees with it -- both ask for the same correction (world_from_cam_loop *
+  // cam_from_world_odometry) within consistency_m / consistency_deg, or the previous one was
+  // closed and this one asks for (almost) none. A look-alike place rarely verifies twice in a row
+  // with the same wrong correction; a true revisit does. false = accept every verified loop.
+  bool require_consistent_pair = true;
+  double consistency_m = 0.05;
+  double consistency_deg = 1.0;
+  // Relocalization (seed 000 §II-D) after a tracking loss: the localizer runs every k-th frame
+  // until it succeeds (0 = never: the lost segment stays in its own frame).
+  int relocalize_every_frames = 1;
+
+  loop::VoteOptions voting;             // "loop.vote"
+  loop::VerifyOptions verify;           // "loop.verify"
+  loop::CornerMatcherOptions corner;    // "loop.corner"
+  loop::LocalizeOptions localize;       // "loop.localize"
+
+  void Check() const;
+};
+
+// Path "loop" (the object, not the whole config); null keeps the defaults; unknown keys are
+// errors; checked. The flags above sit in "loop" beside the stage objects:
+// {"vote_enabled": true, "vote": {...}, "verify": {...}, ...}.
+LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& source);
+nlohmann::json ToJson(const LoopOptions& options);
+
+}  // namespace loopbench::pipeline

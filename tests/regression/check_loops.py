@@ -1,0 +1,45 @@
+"""What must hold for loop closing on the kidnapped test_box run (tests/regression/test_box_loops.sh):
+every accepted loop is a ground-truth loop, the kidnap is relocalized within 10 frames, and
+closing lowers the ATE below the odometry's. Exit 1 with one line per failed check."""
+import argparse
+import json
+import os
+import sys
+
+
+def load(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("work", help="folder holding cycle/, pose_graph/, vo/ run folders")
+    parser.add_argument("--kidnap-frame", type=int, required=True)
+    parser.add_argument("--max-relocalization-frames", type=int, default=10)
+    args = parser.parse_args()
+    failures = []
+    loops = load(os.path.join(args.work, "cycle", "eval_loops", "metrics.json"))["loops"]["vote"]
+    if loops["detections"] == 0:
+        failures.append("no loop accepted")
+    elif loops["true_positives"] != loops["detections"]:
+        failures.append("accepted false loops: %d of %d" % (loops["detections"] - loops["true_positives"], loops["detections"]))
+    vo_ate = load(os.path.join(args.work, "vo", "eval_traj", "metrics.json"))["ate"]["rmse_m"]
+    for method in ("cycle", "pose_graph"):
+        run = load(os.path.join(args.work, method, "run.json"))
+        events = [e["frame"] for e in run["loops"]["relocalization_events"] if e["frame"] >= args.kidnap_frame]
+        if not events or events[0] - args.kidnap_frame > args.max_relocalization_frames:
+            failures.append("%s: not relocalized within %d frames of the kidnap at frame %d (events %s)"
+                            % (method, args.max_relocalization_frames, args.kidnap_frame, events))
+        ate = load(os.path.join(args.work, method, "eval_traj", "metrics.json"))["ate"]["rmse_m"]
+        if not ate < vo_ate:
+            failures.append("%s: ATE after closing %.4f m is not below the odometry's %.4f m" % (method, ate, vo_ate))
+        print("%s: ATE %.4f m (odometry %.4f m), relocalized at %s" % (method, ate, vo_ate, events[:1]))
+    print("loops: %d accepted, %d true, recall %.3f" % (loops["detections"], loops["true_positives"], loops["recall"] or 0))
+    for failure in failures:
+        print("check_loops: " + failure, file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,52 @@
+// The whole SLAM config: every stage reads its own object, unknown keys and bad values are one
+// InputError naming the dotted path, and the effective config round-trips through ToJson.
+#include "slam/pipeline/slam_system.h"
+
+#include <gtest/gtest.h>
+
+#include "slam/io/error.h"
+
+namespace loopbench::pipeline {
+namespace {
+
+std::string ErrorOf(const nlohmann::json& config) {
+  try {
+    ReadSlamOptions(config, "run.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
+  const nlohmann::json config = {
+      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"vote", {{"min_age_s", 3.0}}},
+                {"verify", {{"guided_klt", false}}}, {"corner", {{"theta_deg", 20.0}}}}},
+      {"closing", {{"method", "pose_graph"}, {"enabled", false}}}};
+  const SlamOptions options = ReadSlamOptions(config, "run.json");
+  EXPECT_EQ(options.loop.vote_every_frames, 2);
+  EXPECT_DOUBLE_EQ(options.loop.max_jump_per_m, 0.03);
+  EXPECT_DOUBLE_EQ(options.loop.voting.min_age_s, 3.0);
+  EXPECT_FALSE(options.loop.verify.guided_klt);
+  EXPECT_DOUBLE_EQ(options.loop.corner.theta_deg, 20.0);
+  EXPECT_EQ(options.closing.method, "pose_graph");
+  EXPECT_FALSE(options.closing.enabled);
+  // The effective config reads back to the same options.
+  const SlamOptions again = ReadSlamOptions(ToJson(options), "config.json");
+  EXPECT_EQ(ToJson(again), ToJson(options));
+}
+
+TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
+  EXPECT_NE(ErrorOf({{"loop", {{"vote_every_frame", 2}}}}).find("loop.vote_every_frame"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"vote", {{"min_age", 1}}}}}}).find("loop.vote.min_age"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"vote_every_frames", 0}}}}).find("loop.vote_every_frames"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"consistency_m", -1.0}}}}).find("loop.consistency_m"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"verify", {{"guided_window_px", 4}}}}}}).find("loop.verify.guided_window_px"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({{"closing", {{"method", "magic"}}}}).find("closing.method"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loops", {}}}).find("loops"), std::string::npos);
+  EXPECT_EQ(ErrorOf(nlohmann::json::object()), "");
+}
+
+}  // namespace
+}  // namespace loopbench::pipeline

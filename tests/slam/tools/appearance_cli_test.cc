@@ -1,0 +1,174 @@
+// Runs the built loopbench-slam's `vocab` and `appearance` commands as a user would: a small
+// happy path (a vocabulary trained on a synthetic dataset that passes the same wall twice, then
+// the appearance detector on it) and bad input (missing or truncated vocabulary, unknown option
+// keys): one line on stderr, exit 2.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "slam/io/dataset.h"
+#include "slam/io/json_file.h"
+#include "tests/slam/features/stereo_texture.h"
+#include "tests/testing/paths.h"
+
+namespace loopbench::slam {
+namespace {
+
+namespace fs = std::filesystem;
+using loopbench::testing::BinaryDir;
+using loopbench::testing::ScratchDir;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+CommandResult RunSlam(const std::string& arguments, const fs::path& scratch) {
+  const std::string command = (BinaryDir() / "slam" / "loopbench-slam").string() + " " + arguments + " >" +
+                              (scratch / "stdout.txt").string() + " 2>" + (scratch / "stderr.txt").string();
+  const int status = std::system(command.c_str());
+  CommandResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = ReadText(scratch / "stdout.txt");
+  result.err = ReadText(scratch / "stderr.txt");
+  return result;
+}
+
+// The textured wall at z = 1.5 m seen from (x, 0, 0).
+cv::Mat Wall(const geometry::PinholeCamera& camera, double camera_x_m) {
+  static const auto waves = testing::TextureWaves(17);
+  cv::Mat image(camera.height_px, camera.width_px, CV_8UC1);
+  for (int y = 0; y < camera.height_px; ++y) {
+    for (int x = 0; x < camera.width_px; ++x) {
+      const double wx = 200 * (camera_x_m + (x - camera.cx_px) / camera.fx_px * 1.5);
+      const double wy = 200 * ((y - camera.cy_px) / camera.fy_px * 1.5);
+      double value = 128;
+      for (const auto& w : waves) value += w.amplitude * std::sin(w.kx * wx + w.ky * wy + w.phase);
+      image.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(value);
+    }
+  }
+  return image;
+}
+
+// 2 x `half` frames: along the wall 5 cm per frame, then the same positions again (a revisit).
+void WriteRevisitDataset(const fs::path& folder, int half) {
+  geometry::StereoRig rig;
+  rig.camera = geometry::PinholeCamera::FromHorizontalFov(160, 120, 60);
+  rig.baseline_m = 0.12;
+  io::DatasetWriter writer(folder, io::DatasetWriter::Mode::kNew, nlohmann::json{{"tool", "appearance_cli_test"}});
+  io::StampedTrajectory truth;
+  for (int i = 0; i < 2 * half; ++i) {
+    const double x = 0.05 * (i % half);
+    writer.WriteFrame(i, Wall(rig.camera, x), Wall(rig.camera, x + rig.baseline_m),
+                      cv::Mat(rig.camera.height_px, rig.camera.width_px, CV_32FC1, cv::Scalar(1.5f)));
+    truth.push_back({i * 100'000'000LL, geometry::Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(x, 0, 0))});
+  }
+  io::DatasetInfo info;
+  info.generator = {{"tool", "appearance_cli_test"}};
+  info.rig = rig;
+  info.num_frames = 2 * half;
+  writer.Finish(info, truth);
+}
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+// One dataset and vocabulary for all tests (training takes a second).
+class AppearanceCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scratch_ = new ScratchDir();
+    WriteRevisitDataset(Dir() / "revisit", 20);
+    train_ = RunSlam("vocab train --datasets " + (Dir() / "revisit").string() + " --out " + Vocab().string() +
+                         " --frame-step 1 --set vocab.depth=2",
+                     Dir());
+  }
+  static void TearDownTestSuite() { delete scratch_; }
+  static fs::path Dir() { return scratch_->path(); }
+  static fs::path Vocab() { return Dir() / "small.vocab"; }
+  static ScratchDir* scratch_;
+  static CommandResult train_;
+};
+ScratchDir* AppearanceCli::scratch_ = nullptr;
+CommandResult AppearanceCli::train_;
+
+TEST_F(AppearanceCli, TrainsAndDetects) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  ASSERT_TRUE(fs::exists(Vocab()));
+  const CommandResult info = RunSlam("vocab info " + Vocab().string(), Dir());
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("words"), std::string::npos);
+  EXPECT_NE(info.out.find("depth 2"), std::string::npos);
+
+  const fs::path out = Dir() / "appearance";
+  const CommandResult run = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + Vocab().string() + " --out " +
+                                        out.string() + " --frame-step 1 --set loop.appearance.sequence.min_separation=5",
+                                    Dir());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* file : {"similarity.png", "similarity_clean.png", "loops.json", "sequences.json", "config.json", "run.json"}) {
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+  const nlohmann::json loops = io::ReadJsonFile(out / "loops.json");
+  EXPECT_EQ(loops.at("schema"), "loopbench.loops/1");
+  for (const auto& c : loops.at("candidates")) {
+    EXPECT_EQ(c.at("detector"), "sequence");
+    EXPECT_LT(c.at("match_frame").get<int>(), c.at("query_frame").get<int>());
+  }
+  const nlohmann::json config = io::ReadJsonFile(out / "config.json");
+  EXPECT_EQ(config.at("loop").at("appearance").at("sequence").at("min_separation"), 5);
+  EXPECT_EQ(io::ReadJsonFile(out / "sequences.json").at("frames"), 40);
+}
+
+TEST_F(AppearanceCli, MissingVocabularyIsOneLineExit2) {
+  const CommandResult r = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + (Dir() / "none.vocab").string() +
+                                      " --out " + (Dir() / "o1").string(),
+                                  Dir());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("none.vocab"), std::string::npos) << r.err;
+  const CommandResult info = RunSlam("vocab info " + (Dir() / "none.vocab").string(), Dir());
+  EXPECT_EQ(info.exit_code, 2);
+  EXPECT_EQ(Lines(info.err), 1) << info.err;
+}
+
+TEST_F(AppearanceCli, TruncatedVocabularyIsOneLineExit2) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  const std::string bytes = ReadText(Vocab());
+  const fs::path truncated = Dir() / "truncated.vocab";
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const CommandResult r = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + truncated.string() + " --out " +
+                                      (Dir() / "o2").string(),
+                                  Dir());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("truncated.vocab"), std::string::npos) << r.err;
+}
+
+TEST_F(AppearanceCli, UnknownOptionKeyIsOneLineExit2) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  const CommandResult r = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + Vocab().string() + " --out " +
+                                      (Dir() / "o3").string() + " --set loop.appearance.sequence.bogus=1",
+                                  Dir());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("bogus"), std::string::npos) << r.err;
+  const CommandResult t = RunSlam("vocab train --datasets " + (Dir() / "revisit").string() + " --out " + (Dir() / "x.vocab").string() +
+                                      " --set vocab.bogus=1",
+                                  Dir());
+  EXPECT_EQ(t.exit_code, 2);
+  EXPECT_EQ(Lines(t.err), 1) << t.err;
+  EXPECT_NE(t.err.find("bogus"), std::string::npos) << t.err;
+}
+
+}  // namespace
+}  // namespace loopbench::slam
