@@ -14,7 +14,9 @@ void ClosingOptions::Check() const {
   auto fail = [](const char* field, const std::string& expected) {
     throw InputError("options", std::string(kPath) + "." + field, "expected " + expected);
   };
-  if (method != "cycle" && method != "pose_graph") fail("method", "\"cycle\" or \"pose_graph\"");
+  if (method != "cycle" && method != "pose_graph" && method != "constrained") {
+    fail("method", "\"cycle\", \"pose_graph\" or \"constrained\"");
+  }
   if (!(odometry_sigma_m > 0)) fail("odometry_sigma_m", "a distance > 0");
   if (!(odometry_sigma_deg > 0)) fail("odometry_sigma_deg", "an angle > 0");
   if (!(loop_sigma_m > 0)) fail("loop_sigma_m", "a distance > 0");

@@ -10,7 +10,9 @@ struct ClosingOptions {
   // false = loops are detected and verified (loops.json) but the map is never corrected.
   bool enabled = true;
   // "cycle": seed 000's equal distribution of the cycle error (eq. 10-11, cycle_distribution.h);
-  // "pose_graph": Ceres optimisation of the ring with the loop edge (pose_graph.h).
+  // "pose_graph": Ceres optimisation of the ring with the loop edge (pose_graph.h);
+  // "constrained": seed 001's constrained optimisation (constrained_closure.h). The sigmas below
+  // weigh the edges of both.
   std::string method = "cycle";
   // Pose graph: standard deviation of each odometry edge between consecutive ring nodes (m, deg),
   // used as its information matrix while the odometry reports no covariance; equal on every

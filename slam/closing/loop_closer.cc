@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "slam/closing/constrained_closure.h"
 #include "slam/closing/cycle_distribution.h"
 #include "slam/closing/pose_graph.h"
 #include "slam/io/error.h"
@@ -50,6 +51,19 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited, const geometry:
       return result;
     }
     corrected = cycle.world_from_cam;
+  } else if (options.method == "constrained") {
+    // Seed 001: the ring's relative transforms change as little as their covariances allow,
+    // subject to the ring (with the loop's measurement) composing to identity.
+    const std::vector<Covariance6d> odometry_covariance(
+        ring.size() - 1, DiagonalCovariance(options.odometry_sigma_m, options.odometry_sigma_deg * M_PI / 180));
+    const Covariance6d loop_covariance = DiagonalCovariance(options.loop_sigma_m, options.loop_sigma_deg * M_PI / 180);
+    const ConstrainedClosureResult constrained =
+        ConstrainedClosure(ring, world_from_current_loop, odometry_covariance, loop_covariance, ConstrainedClosureOptions{});
+    if (!constrained.success) {
+      result.message = "constrained: " + constrained.message;
+      return result;
+    }
+    corrected = constrained.world_from_cam;
   } else {
     std::vector<PoseGraphEdge> edges;
     const auto odometry_information =

@@ -78,7 +78,7 @@ TEST_P(LoopCloserTest, MovesTheRingAndReanchorsItsLandmarks) {
   EXPECT_EQ(map.keyframes()[5].landmark_ids, before.keyframes()[5].landmark_ids);
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, LoopCloserTest, ::testing::Values("cycle", "pose_graph"));
+INSTANTIATE_TEST_SUITE_P(Methods, LoopCloserTest, ::testing::Values("cycle", "pose_graph", "constrained"));
 
 TEST(LoopCloser, LeavesTheMapAloneOnABadKeyframe) {
   const auto ring = testing::TrueRing(4);
