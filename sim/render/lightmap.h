@@ -18,6 +18,10 @@
 #include <cstddef>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include "sim/scene/scene.h"
 
 namespace loopbench::sim {
@@ -86,9 +90,20 @@ class Lightmaps {
     const LightmapTexel* row0 = grid + static_cast<std::size_t>(j) * map.nu + i;
     const LightmapTexel* row1 = row0 + map.nu;
     LightmapTexel out;
+#if defined(__SSE2__)
+    // All channels at once; the same operations per channel as the scalar path below, so the
+    // results are identical.
+    const __m128 wx = _mm_set1_ps(tx), wy = _mm_set1_ps(ty);
+    const __m128 a = _mm_load_ps(&row0[0].r), b = _mm_load_ps(&row0[1].r);
+    const __m128 c = _mm_load_ps(&row1[0].r), d = _mm_load_ps(&row1[1].r);
+    const __m128 top = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), wx));
+    const __m128 bottom = _mm_add_ps(c, _mm_mul_ps(_mm_sub_ps(d, c), wx));
+    _mm_store_ps(&out.r, _mm_add_ps(top, _mm_mul_ps(_mm_sub_ps(bottom, top), wy)));
+#else
     out.r = Bilinear(row0[0].r, row0[1].r, row1[0].r, row1[1].r, tx, ty);
     out.g = Bilinear(row0[0].g, row0[1].g, row1[0].g, row1[1].g, tx, ty);
     out.b = Bilinear(row0[0].b, row0[1].b, row1[0].b, row1[1].b, tx, ty);
+#endif
     return out;
   }
 

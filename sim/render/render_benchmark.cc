@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <opencv2/core.hpp>
 
 #include "sim/render/camera_rays.h"
@@ -22,6 +23,13 @@ using Clock = std::chrono::steady_clock;
 
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// CPU time of the whole process (all threads), ms.
+double ProcessCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) * 1e3 + static_cast<double>(now.tv_nsec) * 1e-6;
 }
 
 double Median(std::vector<double> values) {
@@ -108,29 +116,40 @@ RenderBenchmarkResult RunRenderBenchmark(const Scene& scene, const geometry::Ste
   }
   cv::Mat tfar(rig.camera.height_px, rig.camera.width_px, CV_32FC1);
 
-  auto time_trace = [&](bool packets) {
-    std::vector<double> per_pair_ms;
+  // Besides wall time, the process CPU time of (a) and (c) is recorded, which other load on a
+  // shared machine disturbs far less than the wall clock.
+  auto time_trace = [&](bool packets, double* cpu_ms) {
+    std::vector<double> per_pair_ms, per_pair_cpu_ms;
     for (int rep = -1; rep < repetitions; ++rep) {  // rep -1 warms caches and the thread pool
       const Clock::time_point start = Clock::now();
+      const double cpu_start = ProcessCpuMs();
       for (const CameraRays& view : views) TraceView(renderer, view, packets, &tfar);
-      if (rep >= 0) per_pair_ms.push_back(MillisecondsSince(start) / result.num_poses);
+      if (rep < 0) continue;
+      per_pair_ms.push_back(MillisecondsSince(start) / result.num_poses);
+      per_pair_cpu_ms.push_back((ProcessCpuMs() - cpu_start) / result.num_poses);
     }
+    *cpu_ms = Median(per_pair_cpu_ms);
     return Median(per_pair_ms);
   };
-  result.packet_trace_ms = time_trace(true);
-  result.single_trace_ms = time_trace(false);
+  double single_cpu_ms = 0;
+  result.packet_trace_ms = time_trace(true, &result.packet_trace_cpu_ms);
+  result.single_trace_ms = time_trace(false, &single_cpu_ms);
   // Hit fraction of the last traced view (the right view of the last pose) as a sanity figure.
   result.hit_fraction = static_cast<double>(cv::countNonZero(tfar < std::numeric_limits<float>::infinity())) /
                         static_cast<double>(tfar.total());
 
-  std::vector<double> render_ms;
+  std::vector<double> render_ms, render_cpu_ms;
   // Reused across frames like the trace's output buffer, so both pay the same for memory.
   StereoRenderer::StereoViews stereo;
   for (int rep = -1; rep < repetitions; ++rep) {
     const Clock::time_point start = Clock::now();
+    const double cpu_start = ProcessCpuMs();
     for (const geometry::Rigid3d& pose : world_from_left_cam) renderer.RenderStereo(pose, &stereo);
-    if (rep >= 0) render_ms.push_back(MillisecondsSince(start) / result.num_poses);
+    if (rep < 0) continue;
+    render_ms.push_back(MillisecondsSince(start) / result.num_poses);
+    render_cpu_ms.push_back((ProcessCpuMs() - cpu_start) / result.num_poses);
   }
+  result.render_cpu_ms = Median(render_cpu_ms);
   result.render_ms = Median(render_ms);
   renderer.embree_scene().device().ThrowIfError("the render benchmark");
   return result;
@@ -144,11 +163,13 @@ std::string FormatRenderBenchmark(const RenderBenchmarkResult& r) {
                 "  raw packet trace (rtcIntersect16, tfar only): %9.3f ms per stereo pair\n"
                 "  single rays (rtcIntersect1, tfar only):       %9.3f ms per stereo pair\n"
                 "  full render (spp=%d, shadows=%s, mipmapping=%s): %9.3f ms per stereo pair\n"
-                "  render / packet trace = %.2f, single-ray / packet = %.2f\n",
+                "  render / packet trace = %.2f, single-ray / packet = %.2f\n"
+                "  cpu time: packet trace %.3f ms, render %.3f ms per stereo pair, render / packet trace = %.2f\n",
                 r.width_px, r.height_px, r.num_triangles, r.num_poses, r.repetitions, r.options.threads, r.build_ms,
                 r.hit_fraction, r.packet_trace_ms, r.single_trace_ms, r.options.samples_per_pixel,
                 r.options.shadows ? "on" : "off", r.options.mipmapping ? "on" : "off", r.render_ms,
-                r.RenderOverPacket(), r.SingleOverPacket());
+                r.RenderOverPacket(), r.SingleOverPacket(), r.packet_trace_cpu_ms, r.render_cpu_ms,
+                r.render_cpu_ms / r.packet_trace_cpu_ms);
   return text;
 }
 

@@ -23,6 +23,10 @@ struct RenderBenchmarkResult {
   double packet_trace_ms = 0;  // (a) the pixel-centre primary rays through rtcIntersect16, storing tfar only
   double single_trace_ms = 0;  // (b) the same rays one at a time through rtcIntersect1
   double render_ms = 0;        // (c) RenderStereo with `options`
+  // The same medians of (a) and (c) in process CPU time (all threads), less disturbed by other
+  // load on the machine than wall time.
+  double packet_trace_cpu_ms = 0;
+  double render_cpu_ms = 0;
   double hit_fraction = 0;     // of the primary rays in (a), so a scene that misses everything shows
   double RenderOverPacket() const { return render_ms / packet_trace_ms; }
   double SingleOverPacket() const { return single_trace_ms / packet_trace_ms; }

@@ -11,6 +11,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include "sim/render/camera_rays.h"
 #include "sim/render/embree_scene.h"
 #include "sim/render/lightmap.h"
@@ -57,6 +61,17 @@ inline float FastLog2(float x) {
   // A cubic for log2(m) on [1, 2), exact at m = 1, continuous to 3e-6 at m = 2.
   const float p = ((0.15824871f * m - 1.05187502f) * m + 3.04788107f) * m - 2.15425476f;
   return exponent + p;
+}
+
+// In place square root of 16 values. std::sqrt in a loop keeps the loop scalar (it may have to
+// set errno); the SIMD square root is correctly rounded like the scalar one, so the results are
+// the same bits.
+inline void SqrtPacket(float* values) {
+#if defined(__SSE2__)
+  for (int i = 0; i < kPacketSize; i += 4) _mm_store_ps(values + i, _mm_sqrt_ps(_mm_load_ps(values + i)));
+#else
+  for (int i = 0; i < kPacketSize; ++i) values[i] = std::sqrt(values[i]);
+#endif
 }
 
 // Adds the radiance of the 16 rays of `packet` (after rtcIntersect16) to `sum`.
@@ -109,6 +124,11 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
   }
 
   // Geometry: two-sided normal, hit point, mip level.
+  alignas(64) float dir_length[kPacketSize];  // squared, then (SqrtPacket) the length of the ray direction
+  for (int i = 0; i < kPacketSize; ++i) {
+    dir_length[i] = ray.dir_x[i] * ray.dir_x[i] + ray.dir_y[i] * ray.dir_y[i] + ray.dir_z[i] * ray.dir_z[i];
+  }
+  SqrtPacket(dir_length);
   for (int i = 0; i < kPacketSize; ++i) {
     const float dx = ray.dir_x[i], dy = ray.dir_y[i], dz = ray.dir_z[i];
     const float t = lit[i] != 0 ? ray.tfar[i] : 0.0f;  // tfar is +inf on a miss
@@ -121,7 +141,7 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
     px[i] = ray.org_x[i] + t * dx;
     py[i] = ray.org_y[i] + t * dy;
     pz[i] = ray.org_z[i] + t * dz;
-    const float cos_incidence = std::abs(n_dot_d) / std::sqrt(dx * dx + dy * dy + dz * dz);
+    const float cos_incidence = std::abs(n_dot_d) / dir_length[i];
     // t is the z-depth (unnormalised rays), so t * footprint_per_depth is the sample's width on
     // a surface facing the camera; tilting the surface stretches it by 1 / cos.
     const float texels = t * footprint_per_depth * texels_per_m[i] / std::max(cos_incidence, kMinFootprintCos);
@@ -144,15 +164,23 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
       if (lit[i] != 0) shader.lightmaps->Prefetch(lightmaps[i][hit.primID[i]], back[i], hit.u[i], hit.v[i]);
     }
   }
-  for (int i = 0; i < kPacketSize; ++i) {
-    if (textures[i] == nullptr) {
-      alb_r[i] = alb_g[i] = alb_b[i] = 0;
+  for (int i = 0; i < kPacketSize; i += 4) {
+    const Texture* texture = textures[i];
+    if (texture != nullptr && textures[i + 1] == texture && textures[i + 2] == texture && textures[i + 3] == texture) {
+      // A row of the 4x4 block on one material: four samples at once.
+      texture->Sample4(tex_u + i, tex_v + i, lod + i, alb_r + i, alb_g + i, alb_b + i);
       continue;
     }
-    const Rgb texel = textures[i]->Sample(tex_u[i], tex_v[i], lod[i]);
-    alb_r[i] = texel.r;
-    alb_g[i] = texel.g;
-    alb_b[i] = texel.b;
+    for (int k = i; k < i + 4; ++k) {
+      if (textures[k] == nullptr) {
+        alb_r[k] = alb_g[k] = alb_b[k] = 0;
+        continue;
+      }
+      const Rgb texel = textures[k]->Sample(tex_u[k], tex_v[k], lod[k]);
+      alb_r[k] = texel.r;
+      alb_g[k] = texel.g;
+      alb_b[k] = texel.b;
+    }
   }
 
   if (shader.lightmaps != nullptr) {
@@ -171,15 +199,19 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
   for (const Light& light : shader.lights) {
     alignas(64) float weight[kPacketSize];
     alignas(64) float lx[kPacketSize], ly[kPacketSize], lz[kPacketSize];
+    alignas(64) float distance2[kPacketSize], distance[kPacketSize];
     bool any_facing = false;
     for (int i = 0; i < kPacketSize; ++i) {
       lx[i] = light.position[0] - px[i];
       ly[i] = light.position[1] - py[i];
       lz[i] = light.position[2] - pz[i];
+      distance2[i] = distance[i] = lx[i] * lx[i] + ly[i] * ly[i] + lz[i] * lz[i];
+    }
+    SqrtPacket(distance);
+    for (int i = 0; i < kPacketSize; ++i) {
       const float n_dot_l = nx[i] * lx[i] + ny[i] * ly[i] + nz[i] * lz[i];
-      const float distance2 = lx[i] * lx[i] + ly[i] * ly[i] + lz[i] * lz[i];
       // cos / d^2 with the unnormalised vector: (n . l) / (|l| d^2); 0 for a surface facing away.
-      const float w = std::max(n_dot_l, 0.0f) / (distance2 * std::sqrt(distance2));
+      const float w = std::max(n_dot_l, 0.0f) / (distance2[i] * distance[i]);
       weight[i] = lit[i] != 0 ? w : 0.0f;
       any_facing |= weight[i] > 0;
     }

@@ -1,12 +1,19 @@
 #include "sim/scene/texture.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 
 #include "slam/io/error.h"
 
 namespace loopbench::sim {
 namespace {
+
+int Log2(int power_of_two) {
+  int log = 0;
+  while ((1 << log) < power_of_two) ++log;
+  return log;
+}
 
 int NextPowerOfTwo(int n) {
   int p = 1;
@@ -57,12 +64,37 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
     }
     fine = std::move(resized);
   }
-  // The whole chain is at most 4/3 of level 0.
-  texels_.reserve(fine.size() * 4 / 3 + 1);
+  // The whole chain, plus room to align the first row; reserved up front so that the buffer
+  // (and so its alignment) never moves.
+  constexpr std::size_t kTexelsPerLine = 64 / sizeof(std::uint32_t);
+  std::size_t chain = 0;
+  for (int w = width, h = height;; w = std::max(1, w / 2), h = std::max(1, h / 2)) {
+    chain += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    if (w == 1 && h == 1) break;
+  }
+  texels_.reserve(chain + kTexelsPerLine);
+  texels_.resize(kTexelsPerLine);  // padding in front of base_
+  const auto address = reinterpret_cast<std::uintptr_t>(texels_.data());
+  base_ = ((64 - address % 64) % 64) / sizeof(std::uint32_t);  // reserve() fixed the buffer
+  texels_.resize(base_);
   auto append_level = [this](int w, int h, const std::vector<Rgb>& level_texels) {
-    levels_.push_back(Level{w, h, texels_.size()});
-    for (const Rgb& t : level_texels) texels_.push_back(Texel4{t.r, t.g, t.b, 0});
+    Level level;
+    level.width = w;
+    level.height = h;
+    level.width_shift = Log2(w);
+    level.mask_x = static_cast<std::uint32_t>(w - 1);
+    level.mask_y = static_cast<std::uint32_t>(h - 1);
+    level.width_f = static_cast<float>(w);
+    level.height_f = static_cast<float>(h);
+    level.offset = texels_.size() - base_;
+    for (const Rgb& t : level_texels) {
+      texels_.push_back(static_cast<std::uint32_t>(Encode(t.r)) | static_cast<std::uint32_t>(Encode(t.g)) << 8 |
+                        static_cast<std::uint32_t>(Encode(t.b)) << 16);
+    }
+    levels_.push_back(level);
   };
+  // 2^30 / the largest level side: u * width stays within int on every level (see Reduce).
+  max_repeats_ = 1073741824.0f / static_cast<float>(std::max(width, height));
   append_level(width, height, fine);
   while (width > 1 || height > 1) {
     const int coarse_width = std::max(1, width / 2), coarse_height = std::max(1, height / 2);
@@ -89,6 +121,14 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
     width = coarse_width;
     height = coarse_height;
   }
+}
+
+Rgb Texture::Texel(int level_index, int x, int y) const {
+  LB_CHECK(level_index >= 0 && level_index < num_levels(), "mip level out of range");
+  const Level& level = levels_[static_cast<std::size_t>(level_index)];
+  LB_CHECK(x >= 0 && x < level.width && y >= 0 && y < level.height, "texel out of range");
+  return ToRgb(DecodeTexel(texels_[base_ + level.offset + (static_cast<std::size_t>(y) << level.width_shift) +
+                                   static_cast<std::size_t>(x)]));
 }
 
 }  // namespace loopbench::sim

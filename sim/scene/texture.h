@@ -1,10 +1,21 @@
 // Mip-mapped RGB textures in linear [0, 1] units, tiled (wrap-around) in both directions.
+//
+// Storage: 4 bytes per texel, each channel the 8-bit code of sqrt(linear value) ("gamma 2";
+// its steps are at most 1.4 times sRGB's, around linear 0.005, and finer than sRGB's below
+// 0.002 and above 0.2), row-major: a quarter of the memory of float texels (4 times as many
+// texels per cache line), and decoding is a square, one SIMD multiply for all channels. The mip
+// chain is filtered in float from the float input and each level encoded on its own, so the
+// only loss is one rounding per texel: |decoded - linear| <= QuantisationBound(linear).
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace loopbench::sim {
 
@@ -14,19 +25,37 @@ struct Rgb {
 
 class Texture {
  public:
-  // `texels` row-major, width_px * height_px entries, linear (not sRGB) values.
+  // `texels` row-major, width_px * height_px entries, linear (not sRGB) values; channels are
+  // clamped to [0, 1] (an albedo above 1 is not physical).
   // Builds the full mip chain by 2x2 box filtering down to 1x1 (non-power-of-two sizes are
   // resampled bilinearly to the next power of two first so that every level halves exactly).
   Texture(int width_px, int height_px, std::vector<Rgb> texels);
+
+  // The stored code of a linear value in [0, 1] and the value a code decodes to.
+  static std::uint8_t Encode(float linear) {
+    const float clamped = linear > 0 ? (linear < 1 ? linear : 1.0f) : 0.0f;  // NaN -> 0
+    return static_cast<std::uint8_t>(std::lround(std::sqrt(clamped) * 255.0f));
+  }
+  static float Decode(std::uint8_t code) {
+    const float q = static_cast<float>(code);
+    return q * q * kDecodeScale;
+  }
+  // Largest |Decode(Encode(x)) - x| for x in [0, 1]: half a code step of sqrt(x), times
+  // sqrt(x) + sqrt(decoded) <= 2 sqrt(x) + 1 / 510 (plus float round-off).
+  static float QuantisationBound(float linear) {
+    const float s = std::sqrt(linear > 0 ? linear : 0.0f);
+    return (1.0f / 510.0f) * (2.0f * s + 1.0f / 510.0f) + 1e-6f;
+  }
 
   // Trilinear sample: bilinear within mip level floor(lod) and floor(lod)+1, blended.
   // (u, v) in texture repeats: u = 1 is one texture width; v grows downwards in the image.
   // lod = log2(texels covered by one pixel footprint at level 0); lod <= 0 is plain bilinear.
   // Inline: the renderer calls it once per sample, and it is a few dozen instructions.
   Rgb Sample(float u, float v, float lod) const {
-    if (!std::isfinite(u) || !std::isfinite(v)) return {texels_[0].r, texels_[0].g, texels_[0].b};
+    if (!std::isfinite(u) || !std::isfinite(v)) return ToRgb(DecodeTexel(texels_[base_]));
+    Reduce(&u, &v);
     const int last = static_cast<int>(levels_.size()) - 1;
-    Texel4 texel;
+    Vec4 texel;
     if (!(lod > 0)) {  // also catches NaN lod
       texel = SampleLevel(levels_[0], u, v);
     } else if (lod >= static_cast<float>(last)) {
@@ -36,76 +65,223 @@ class Texture {
       const float t = lod - static_cast<float>(level);
       texel = Lerp(SampleLevel(levels_[level], u, v), SampleLevel(levels_[level + 1], u, v), t);
     }
-    return {texel.r, texel.g, texel.b};
+    return ToRgb(texel);
   }
 
-  // Starts loading the texels Sample(u, v, lod) will read (both levels, both rows) without
-  // waiting for them: a caller that prefetches a whole packet first keeps many cache misses in
-  // flight instead of one after the other. No effect on results.
+  // Sample() at four points of this texture, into r, g, b (4 each): with SIMD across the points
+  // when they read the same mip levels (the usual case for neighbouring pixels), else one by
+  // one. Either way every lane gets exactly the bits Sample() returns.
+  void Sample4(const float* u, const float* v, const float* lod, float* r, float* g, float* b) const {
+#if defined(__SSE2__)
+    if (Sample4Simd(u, v, lod, r, g, b)) return;
+#endif
+    for (int k = 0; k < 4; ++k) {
+      const Rgb texel = Sample(u[k], v[k], lod[k]);
+      r[k] = texel.r;
+      g[k] = texel.g;
+      b[k] = texel.b;
+    }
+  }
+
+  // Starts loading the texels Sample(u, v, lod) will read (both levels) without waiting for
+  // them: a caller that prefetches a whole packet first keeps many cache misses in flight
+  // instead of one after the other. No effect on results.
   void Prefetch(float u, float v, float lod) const {
     if (!std::isfinite(u) || !std::isfinite(v)) return;
+    Reduce(&u, &v);
     const int last = static_cast<int>(levels_.size()) - 1;
     const int level = !(lod > 0) ? 0 : (lod >= static_cast<float>(last) ? last : static_cast<int>(lod));
     PrefetchLevel(levels_[level], u, v);
     if (level < last && lod > 0) PrefetchLevel(levels_[level + 1], u, v);
   }
 
+  // The decoded texel (x, y) of mip level `level` (for tests and statistics).
+  Rgb Texel(int level, int x, int y) const;
+
   int width_px() const { return width_px_; }
   int height_px() const { return height_px_; }
   int num_levels() const { return static_cast<int>(levels_.size()); }
+  int level_width_px(int level) const { return levels_[static_cast<std::size_t>(level)].width; }
+  int level_height_px(int level) const { return levels_[static_cast<std::size_t>(level)].height; }
 
  private:
-  // Padded to four floats so that a texel is one 16-byte load and a lerp is one vector op.
-  struct alignas(16) Texel4 {
-    float r = 0, g = 0, b = 0, pad = 0;
-  };
-  struct Level {
-    int width = 0, height = 0;  // powers of two
-    std::size_t offset = 0;     // of texel (0, 0) in texels_
-  };
+  static constexpr float kDecodeScale = 1.0f / 65025.0f;  // 1 / 255^2
 
-  static Texel4 Lerp(const Texel4& a, const Texel4& b, float t) {
-    Texel4 out;
-    out.r = a.r + (b.r - a.r) * t;
-    out.g = a.g + (b.g - a.g) * t;
-    out.b = a.b + (b.b - a.b) * t;
-    out.pad = a.pad + (b.pad - a.pad) * t;
+#if defined(__SSE2__)
+  using Vec4 = __m128;
+  static Vec4 DecodeTexel(std::uint32_t texel) {
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i bytes = _mm_cvtsi32_si128(static_cast<int>(texel));
+    const __m128 q = _mm_cvtepi32_ps(_mm_unpacklo_epi16(_mm_unpacklo_epi8(bytes, zero), zero));
+    return _mm_mul_ps(_mm_mul_ps(q, q), _mm_set1_ps(kDecodeScale));
+  }
+  static Vec4 Lerp(Vec4 a, Vec4 b, float t) { return _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), _mm_set1_ps(t))); }
+  static Rgb ToRgb(Vec4 v) {
+    alignas(16) float out[4];
+    _mm_store_ps(out, v);
+    return {out[0], out[1], out[2]};
+  }
+#else
+  // The same arithmetic lane by lane, so results match the SIMD path bit for bit.
+  struct Vec4 {
+    float c[4];
+  };
+  static Vec4 DecodeTexel(std::uint32_t texel) {
+    Vec4 out;
+    for (int k = 0; k < 4; ++k) {
+      const float q = static_cast<float>((texel >> (8 * k)) & 0xFFu);
+      out.c[k] = q * q * kDecodeScale;
+    }
     return out;
   }
+  static Vec4 Lerp(const Vec4& a, const Vec4& b, float t) {
+    Vec4 out;
+    for (int k = 0; k < 4; ++k) out.c[k] = a.c[k] + (b.c[k] - a.c[k]) * t;
+    return out;
+  }
+  static Rgb ToRgb(const Vec4& v) { return {v.c[0], v.c[1], v.c[2]}; }
+#endif
+
+  struct Level {
+    int width = 0, height = 0;             // powers of two
+    int width_shift = 0;                   // log2(width)
+    std::uint32_t mask_x = 0, mask_y = 0;  // width - 1, height - 1
+    float width_f = 0, height_f = 0;
+    std::size_t offset = 0;  // of the level's texel (0, 0) in texels_, from base_; row-major
+  };
 
   // Bilinear within one level. Every level is a power of two, so wrapping is a mask on the
-  // integer texel coordinate after reducing u, v to [0, 1] (which also keeps many repeats from
-  // overflowing int).
-  Texel4 SampleLevel(const Level& level, float u, float v) const {
-    const float w = static_cast<float>(level.width), h = static_cast<float>(level.height);
+  // integer texel coordinate (two's complement: also right for negative coordinates). Sample()
+  // has reduced u, v to a range where u * width stays far inside int.
+  Vec4 SampleLevel(const Level& level, float u, float v) const {
     // Texel centres sit at (i + 0.5) / width, so a sample there returns texel i exactly.
-    const float x = (u - std::floor(u)) * w - 0.5f;
-    const float y = (v - std::floor(v)) * h - 0.5f;
-    const float fx = std::floor(x), fy = std::floor(y);  // in [-1, size - 1]
-    const float tx = x - fx, ty = y - fy;
-    const unsigned mask_x = static_cast<unsigned>(level.width - 1), mask_y = static_cast<unsigned>(level.height - 1);
-    const unsigned x0 = static_cast<unsigned>(static_cast<int>(fx)) & mask_x;
-    const unsigned y0 = static_cast<unsigned>(static_cast<int>(fy)) & mask_y;
-    const unsigned x1 = (x0 + 1) & mask_x, y1 = (y0 + 1) & mask_y;
-    const Texel4* row0 = texels_.data() + level.offset + static_cast<std::size_t>(y0) * level.width;
-    const Texel4* row1 = texels_.data() + level.offset + static_cast<std::size_t>(y1) * level.width;
-    return Lerp(Lerp(row0[x0], row0[x1], tx), Lerp(row1[x0], row1[x1], tx), ty);
+    const float x = u * level.width_f - 0.5f;
+    const float y = v * level.height_f - 0.5f;
+    const int ix = FloorToInt(x), iy = FloorToInt(y);
+    const float tx = x - static_cast<float>(ix), ty = y - static_cast<float>(iy);
+    const std::uint32_t x0 = static_cast<std::uint32_t>(ix) & level.mask_x;
+    const std::uint32_t y0 = static_cast<std::uint32_t>(iy) & level.mask_y;
+    const std::uint32_t x1 = (x0 + 1) & level.mask_x, y1 = (y0 + 1) & level.mask_y;
+    const std::uint32_t* texels = texels_.data() + base_ + level.offset;
+    const std::uint32_t* row0 = texels + (static_cast<std::size_t>(y0) << level.width_shift);
+    const std::uint32_t* row1 = texels + (static_cast<std::size_t>(y1) << level.width_shift);
+    const Vec4 top = Lerp(DecodeTexel(row0[x0]), DecodeTexel(row0[x1]), tx);
+    const Vec4 bottom = Lerp(DecodeTexel(row1[x0]), DecodeTexel(row1[x1]), tx);
+    return Lerp(top, bottom, ty);
   }
 
   void PrefetchLevel(const Level& level, float u, float v) const {
-    const float x = (u - std::floor(u)) * static_cast<float>(level.width) - 0.5f;
-    const float y = (v - std::floor(v)) * static_cast<float>(level.height) - 0.5f;
-    const unsigned mask_x = static_cast<unsigned>(level.width - 1), mask_y = static_cast<unsigned>(level.height - 1);
-    const unsigned x0 = static_cast<unsigned>(static_cast<int>(std::floor(x))) & mask_x;
-    const unsigned y0 = static_cast<unsigned>(static_cast<int>(std::floor(y))) & mask_y;
-    const Texel4* base = texels_.data() + level.offset + x0;
-    __builtin_prefetch(base + static_cast<std::size_t>(y0) * level.width);
-    __builtin_prefetch(base + static_cast<std::size_t>((y0 + 1) & mask_y) * level.width);
+    const std::uint32_t x0 = static_cast<std::uint32_t>(FloorToInt(u * level.width_f - 0.5f)) & level.mask_x;
+    const std::uint32_t y0 = static_cast<std::uint32_t>(FloorToInt(v * level.height_f - 0.5f)) & level.mask_y;
+    const std::uint32_t* texels = texels_.data() + base_ + level.offset + x0;
+    __builtin_prefetch(texels + (static_cast<std::size_t>(y0) << level.width_shift));
+    __builtin_prefetch(texels + (static_cast<std::size_t>((y0 + 1) & level.mask_y) << level.width_shift));
+  }
+
+#if defined(__SSE2__)
+  // Sample4() when all four points take the same branch of Sample() on the same levels and need
+  // no Reduce(); false (nothing written) otherwise. Lane by lane the same operations in the same
+  // order as Sample() and SampleLevel().
+  bool Sample4Simd(const float* u, const float* v, const float* lod, float* r, float* g, float* b) const {
+    const int last = static_cast<int>(levels_.size()) - 1;
+    int level[4];
+    for (int k = 0; k < 4; ++k) {
+      // Within max_repeats_ also means finite (NaN and inf fail the comparison).
+      if (!(std::abs(u[k]) < max_repeats_) || !(std::abs(v[k]) < max_repeats_)) return false;
+      // -1: level 0 alone (lod <= 0 or NaN), last: the last alone, else floor(lod) and the next.
+      level[k] = !(lod[k] > 0) ? -1 : (lod[k] >= static_cast<float>(last) ? last : static_cast<int>(lod[k]));
+    }
+    if (level[1] != level[0] || level[2] != level[0] || level[3] != level[0]) return false;
+    const __m128 u4 = _mm_loadu_ps(u), v4 = _mm_loadu_ps(v);
+    Vec4x3 out;
+    if (level[0] < 0 || level[0] == last) {
+      out = SampleLevel4(levels_[level[0] < 0 ? 0 : last], u4, v4);
+    } else {
+      const __m128 t = _mm_sub_ps(_mm_loadu_ps(lod), _mm_set1_ps(static_cast<float>(level[0])));
+      const Vec4x3 fine = SampleLevel4(levels_[level[0]], u4, v4);
+      const Vec4x3 coarse = SampleLevel4(levels_[level[0] + 1], u4, v4);
+      for (int c = 0; c < 3; ++c) out.c[c] = Lerp4(fine.c[c], coarse.c[c], t);
+    }
+    _mm_storeu_ps(r, out.c[0]);
+    _mm_storeu_ps(g, out.c[1]);
+    _mm_storeu_ps(b, out.c[2]);
+    return true;
+  }
+
+  struct Vec4x3 {
+    __m128 c[3];  // r, g, b of four points
+  };
+  static __m128 Lerp4(__m128 a, __m128 b, __m128 t) { return _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), t)); }
+  // FloorToInt on four lanes.
+  static __m128i Floor4(__m128 x) {
+    const __m128i truncated = _mm_cvttps_epi32(x);
+    // The comparison is all ones (-1) where x < truncated: adding it subtracts 1.
+    return _mm_add_epi32(truncated, _mm_castps_si128(_mm_cmplt_ps(x, _mm_cvtepi32_ps(truncated))));
+  }
+  // Four texels by index, decoded channel by channel.
+  Vec4x3 Fetch4(const std::uint32_t* texels, __m128i index) const {
+    alignas(16) std::uint32_t i[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i), index);
+    const __m128i t = _mm_set_epi32(static_cast<int>(texels[i[3]]), static_cast<int>(texels[i[2]]),
+                                    static_cast<int>(texels[i[1]]), static_cast<int>(texels[i[0]]));
+    const __m128i byte = _mm_set1_epi32(0xFF);
+    const __m128 scale = _mm_set1_ps(kDecodeScale);
+    Vec4x3 out;
+    for (int c = 0; c < 3; ++c) {
+      const __m128 q = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(t, 8 * c), byte));
+      out.c[c] = _mm_mul_ps(_mm_mul_ps(q, q), scale);
+    }
+    return out;
+  }
+  Vec4x3 SampleLevel4(const Level& level, __m128 u, __m128 v) const {
+    const __m128 half = _mm_set1_ps(0.5f);
+    const __m128 x = _mm_sub_ps(_mm_mul_ps(u, _mm_set1_ps(level.width_f)), half);
+    const __m128 y = _mm_sub_ps(_mm_mul_ps(v, _mm_set1_ps(level.height_f)), half);
+    const __m128i ix = Floor4(x), iy = Floor4(y);
+    const __m128 tx = _mm_sub_ps(x, _mm_cvtepi32_ps(ix)), ty = _mm_sub_ps(y, _mm_cvtepi32_ps(iy));
+    const __m128i mask_x = _mm_set1_epi32(static_cast<int>(level.mask_x));
+    const __m128i mask_y = _mm_set1_epi32(static_cast<int>(level.mask_y));
+    const __m128i one = _mm_set1_epi32(1);
+    const __m128i x0 = _mm_and_si128(ix, mask_x), y0 = _mm_and_si128(iy, mask_y);
+    const __m128i x1 = _mm_and_si128(_mm_add_epi32(x0, one), mask_x);
+    const __m128i y1 = _mm_and_si128(_mm_add_epi32(y0, one), mask_y);
+    const __m128i shift = _mm_cvtsi32_si128(level.width_shift);
+    const __m128i row0 = _mm_sll_epi32(y0, shift), row1 = _mm_sll_epi32(y1, shift);
+    const std::uint32_t* texels = texels_.data() + base_ + level.offset;
+    const Vec4x3 a = Fetch4(texels, _mm_add_epi32(row0, x0)), b = Fetch4(texels, _mm_add_epi32(row0, x1));
+    const Vec4x3 c = Fetch4(texels, _mm_add_epi32(row1, x0)), d = Fetch4(texels, _mm_add_epi32(row1, x1));
+    Vec4x3 out;
+    for (int k = 0; k < 3; ++k) {
+      const __m128 top = Lerp4(a.c[k], b.c[k], tx);
+      const __m128 bottom = Lerp4(c.c[k], d.c[k], tx);
+      out.c[k] = Lerp4(top, bottom, ty);
+    }
+    return out;
+  }
+#endif
+
+  // floor for |x| < 2^31 in three instructions (std::floor without SSE4.1 takes more).
+  static int FloorToInt(float x) {
+    const int truncated = static_cast<int>(x);
+    return truncated - (x < static_cast<float>(truncated) ? 1 : 0);
+  }
+
+  // u, v reduced by whole repeats when they are so large that u * width could leave int range
+  // (|u| * width < 2^30 keeps every level safe); within that range a whole repeat shifts the
+  // integer texel coordinate by a multiple of the width, which the mask removes.
+  void Reduce(float* u, float* v) const {
+    if (!(std::abs(*u) < max_repeats_)) *u -= std::floor(*u);
+    if (!(std::abs(*v) < max_repeats_)) *v -= std::floor(*v);
   }
 
   int width_px_ = 0, height_px_ = 0;
   std::vector<Level> levels_;
-  std::vector<Texel4> texels_;  // every level, finest first, each row-major
+  float max_repeats_ = 0;  // see Reduce()
+  // Every level, finest first, each row-major; texel k of the chain is texels_[base_ + k],
+  // base_ chosen so that rows start on a 64-byte boundary (an index, not a pointer, so that a
+  // copied Texture stays valid).
+  std::vector<std::uint32_t> texels_;
+  std::size_t base_ = 0;
 };
 
 }  // namespace loopbench::sim

@@ -23,8 +23,9 @@ void RunBenchCommand(const BenchCommandArgs& args) {
   for (int k = 0; k < args.frames; ++k) poses.push_back(trajectory.frames[(k * n) / args.frames].world_from_cam);
   const geometry::StereoRig rig = options.rig.ToStereoRig();
 
-  std::printf("scene %s, %dx%d, %d poses, best of %d, threads %d (0 = all)\n", args.scene_file.string().c_str(),
-              rig.camera.width_px, rig.camera.height_px, args.frames, args.repetitions, options.render.threads);
+  std::printf("scene %s, %dx%d, %d poses, median of %d repetitions, threads %d (0 = all)\n",
+              args.scene_file.string().c_str(), rig.camera.width_px, rig.camera.height_px, args.frames,
+              args.repetitions, options.render.threads);
   struct Case {
     const char* label;
     int samples_per_pixel;

@@ -19,10 +19,13 @@ TEST(RenderBenchmark, TimesAllThreeMethodsAndFormatsRatios) {
   EXPECT_GT(result.packet_trace_ms, 0);
   EXPECT_GT(result.single_trace_ms, 0);
   EXPECT_GT(result.render_ms, 0);
+  EXPECT_GT(result.packet_trace_cpu_ms, 0);
+  EXPECT_GT(result.render_cpu_ms, 0);
   EXPECT_DOUBLE_EQ(result.hit_fraction, 1.0);  // inside a closed room
   const std::string text = FormatRenderBenchmark(result);
   EXPECT_THAT(text, ::testing::HasSubstr("render / packet trace"));
   EXPECT_THAT(text, ::testing::HasSubstr("single-ray / packet"));
+  EXPECT_THAT(text, ::testing::HasSubstr("cpu time"));
 }
 
 }  // namespace

@@ -166,7 +166,10 @@ Scene ShadowScene(float albedo, float ambient) {
 }
 
 TEST(StereoRenderer, PointInShadowGetsOnlyAmbient) {
-  const float albedo = 0.8f, ambient = 0.2f;
+  // About 0.8, a value the 8-bit texel storage holds exactly (228^2 / 255^2), so that the
+  // expected radiance is exact.
+  const float albedo = Texture::Decode(228), ambient = 0.2f;
+  ASSERT_EQ(Texture::Decode(Texture::Encode(albedo)), albedo);
   const geometry::StereoRig rig = TestRig(120, 90);
   const geometry::Rigid3d world_from_cam = LookAt({3, 0, 1}, {0, 1, 0});
   const geometry::Rigid3d cam_from_world = world_from_cam.Inverse();

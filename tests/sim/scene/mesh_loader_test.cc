@@ -117,7 +117,9 @@ TEST(MeshLoader, MaterialFromTheFileWhenTheSceneGivesNone) {
   ASSERT_EQ(scene.meshes.size(), 1u);
   const Material& material = scene.materials.at(static_cast<size_t>(scene.meshes[0].material));
   EXPECT_EQ(material.name, "coloured.obj:paint");
-  EXPECT_NEAR(material.albedo->Sample(0.5f, 0.5f, 0).b, 0.3f, 1e-6f);
+  // Kd 0.3 is stored as the 8-bit code of sqrt(0.3): 0.5477 * 255 -> 140.
+  EXPECT_EQ(material.albedo->Sample(0.5f, 0.5f, 0).b, Texture::Decode(140));
+  EXPECT_NEAR(material.albedo->Sample(0.5f, 0.5f, 0).b, 0.3f, Texture::QuantisationBound(0.3f));
 }
 
 TEST(MeshLoader, TransformAppliesScaleThenRotationThenTranslation) {

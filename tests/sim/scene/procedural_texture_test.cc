@@ -88,7 +88,9 @@ TEST(ProceduralTexture, SolidIsOneTexel) {
   o.color = {0.1f, 0.2f, 0.3f};
   const auto texture = MakeProceduralTexture(o);
   EXPECT_EQ(texture->width_px(), 1);
-  EXPECT_FLOAT_EQ(texture->Sample(0.7f, 0.1f, 0).g, 0.2f);
+  // Stored as the 8-bit code of sqrt(0.2): 114, i.e. 114^2 / 255^2.
+  EXPECT_EQ(texture->Sample(0.7f, 0.1f, 0).g, Texture::Decode(114));
+  EXPECT_NEAR(texture->Sample(0.7f, 0.1f, 0).g, 0.2f, Texture::QuantisationBound(0.2f));
 }
 
 TEST(ProceduralTexture, JsonAcceptsOnlyTheFamilysKeys) {

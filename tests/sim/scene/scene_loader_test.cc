@@ -187,8 +187,10 @@ TEST(SceneLoader, ImageTexturesAreDecodedAsSrgb) {
   const Scene scene = LoadScene(file);
   const Texture& texture = *scene.materials.at(1).albedo;
   EXPECT_EQ(texture.width_px(), 2);
-  EXPECT_NEAR(texture.Sample(0.25f, 0.5f, 0).r, 1.0f, 1e-6f);
-  EXPECT_NEAR(texture.Sample(0.75f, 0.5f, 0).g, 0.2158605f, 1e-4f);
+  EXPECT_EQ(texture.Sample(0.25f, 0.5f, 0).r, 1.0f);
+  // sRGB 128 is linear 0.2158605, stored as the code of its square root: 0.4646 * 255 -> 118.
+  EXPECT_EQ(texture.Sample(0.75f, 0.5f, 0).g, Texture::Decode(118));
+  EXPECT_NEAR(texture.Sample(0.75f, 0.5f, 0).g, 0.2158605f, Texture::QuantisationBound(0.2158605f));
 }
 
 TEST(SceneLoader, SeedFromDatasetChangesProceduralTexturesOnlyWhenAsked) {
