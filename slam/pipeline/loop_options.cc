@@ -22,6 +22,9 @@ void LoopOptions::Check() const {
   if (!(max_turn_per_m_deg >= 0)) fail("max_turn_per_m_deg", "an angle per metre >= 0");
   if (!(consistency_m > 0)) fail("consistency_m", "a distance > 0");
   if (!(consistency_deg > 0)) fail("consistency_deg", "an angle > 0");
+  if (consistency_window_frames < 1) fail("consistency_window_frames", "at least 1");
+  if (!(min_closing_m >= 0)) fail("min_closing_m", "a distance >= 0");
+  if (!(min_closing_deg >= 0)) fail("min_closing_deg", "an angle >= 0");
   if (relocalize_every_frames < 0) fail("relocalize_every_frames", "0 (never) or more");
   voting.Check();
   verify.Check();
@@ -43,6 +46,9 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("require_consistent_pair", &options.require_consistent_pair);
   fields.Read("consistency_m", &options.consistency_m);
   fields.Read("consistency_deg", &options.consistency_deg);
+  fields.Read("consistency_window_frames", &options.consistency_window_frames);
+  fields.Read("min_closing_m", &options.min_closing_m);
+  fields.Read("min_closing_deg", &options.min_closing_deg);
   fields.Read("relocalize_every_frames", &options.relocalize_every_frames);
   options.voting = loop::ReadVoteOptions(fields.Child("vote"), source);
   options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source);
@@ -64,6 +70,9 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"require_consistent_pair", o.require_consistent_pair},
           {"consistency_m", o.consistency_m},
           {"consistency_deg", o.consistency_deg},
+          {"consistency_window_frames", o.consistency_window_frames},
+          {"min_closing_m", o.min_closing_m},
+          {"min_closing_deg", o.min_closing_deg},
           {"relocalize_every_frames", o.relocalize_every_frames},
           {"vote", loop::ToJson(o.voting)},
           {"verify", loop::ToJson(o.verify)},

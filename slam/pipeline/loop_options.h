@@ -39,8 +39,19 @@ struct LoopOptions {
   bool require_consistent_pair = true;
   double consistency_m = 0.05;
   double consistency_deg = 1.0;
-  // Relocalization (seed 000 §II-D) after a tracking loss: the localizer runs every k-th frame
-  // until it succeeds (0 = never: the lost segment stays in its own frame).
+  // The loop it must agree with may be up to this many voting frames back (1 = the previous one):
+  // a single failed verification in between does not restart the wait.
+  int consistency_window_frames = 3;
+  // An accepted loop whose correction is below both of these is recorded but not closed: the
+  // loop poses scatter by a centimetre or so, and re-anchoring the ring for less only moves the
+  // map by that noise.
+  double min_closing_m = 0.01;
+  double min_closing_deg = 0.2;
+  // Relocalization (seed 000 §II-D) after an abrupt tracking loss (the previous frame had at least
+  // odometry.keyframe.min_inliers inliers: a kidnap): the localizer runs every k-th frame until
+  // it succeeds (0 = never: the lost segment stays in its own frame). A gradual loss (the local
+  // map dwindling on a texture-poor stretch) is not relocalized: the odometry goes on from its last
+  // pose, and a relocalization without a prior would invite look-alike places (twin corridors).
   int relocalize_every_frames = 1;
 
   loop::VoteOptions voting;             // "loop.vote"

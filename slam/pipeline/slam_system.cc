@@ -58,10 +58,18 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
   const auto& keyframes = global_map().keyframes();
   // A loss starts a segment in a frame of its own (the odometry restarts at the last pose it
   // knew, which after a kidnap is wrong); its first keyframe is the one made at this frame.
-  if (result.odometry.tracking_lost && lost_first_keyframe_ < 0 && options_.loop.relocalize_every_frames > 0) {
+  // A loss right after healthy tracking is a kidnap (or a sudden occlusion): the odometry restarts
+  // at a pose that may be anywhere wrong, so a segment in a frame of its own starts at the keyframe
+  // made at this frame, and relocalization runs until it succeeds. A gradual loss (a texture-poor
+  // stretch) only leaves a gap of a few frames: the odometry goes on from its last pose and loop
+  // closing removes the gap's error later; relocalizing there would invite look-alike places.
+  const bool abrupt = previous_inliers_ >= options_.odometry.keyframe.min_inliers;
+  if (result.odometry.tracking_lost && abrupt && lost_first_keyframe_ < 0 && options_.loop.relocalize_every_frames > 0) {
     lost_first_keyframe_ = static_cast<int>(keyframes.size()) - 1;
     lost_since_frame_ = frame_index;
   }
+  previous_inliers_ = result.odometry.num_inliers;
+
   if (lost_first_keyframe_ >= 0) {
     if ((frame_index - lost_since_frame_) % options_.loop.relocalize_every_frames == 0) {
       RunRelocalization(frame_index, left, &result);
@@ -97,6 +105,11 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   candidate.inliers = verified.num_inliers;
   candidate.verified = verified.success;
   candidate.message = verified.message;
+  candidate.correspondences = verified.num_correspondences;
+  candidate.rms_px = verified.rms_px;
+  candidate.position_jump_m = verified.position_jump_m;
+  candidate.rotation_jump_deg = verified.rotation_jump_deg;
+  candidate.world_from_cam_loop = verified.world_from_cam;
   const double max_jump_m = options_.loop.max_jump_m + options_.loop.max_jump_per_m * path_since_closing_m_;
   const double max_turn_deg = options_.loop.max_turn_deg + options_.loop.max_turn_per_m_deg * path_since_closing_m_;
   candidate.accepted = verified.success && verified.position_jump_m <= max_jump_m && verified.rotation_jump_deg <= max_turn_deg;
@@ -105,35 +118,31 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
                         std::to_string(verified.rotation_jump_deg) + " deg exceeds the drift bound " +
                         std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
   }
+  const geometry::Rigid3d correction = verified.world_from_cam * world_from_cam_vo.Inverse();
   if (candidate.accepted && options_.loop.require_consistent_pair) {
-    const geometry::Rigid3d correction = verified.world_from_cam * world_from_cam_vo.Inverse();
-    const int previous_vote_frame = frame_index - options_.loop.vote_every_frames;
-    auto agrees = [&](const geometry::Rigid3d& expected) {
-      const geometry::Rigid3d delta = expected.Inverse() * correction;
-      return delta.translation.norm() <= options_.loop.consistency_m &&
-             geometry::RotationAngleRad(delta.rotation) * 180 / M_PI <= options_.loop.consistency_deg;
-    };
-    bool consistent = false;
-    if (last_closing_frame_ == previous_vote_frame) {
-      consistent = agrees(geometry::Rigid3d::Identity());  // the previous frame's closing already applied it
-    } else if (last_verified_frame_ == previous_vote_frame && last_verified_correction_) {
-      consistent = agrees(*last_verified_correction_);
-    }
-    last_verified_correction_ = correction;
-    last_verified_frame_ = frame_index;
+    // In the camera frame: the loop pose against the pose the earlier loop's correction predicts
+    // (a world-frame comparison would turn a small rotation about a far origin into metres).
+    const geometry::Rigid3d predicted =
+        last_verified_correction_ ? *last_verified_correction_ * world_from_cam_vo : world_from_cam_vo;
+    const geometry::Rigid3d delta = predicted.Inverse() * verified.world_from_cam;
+    const bool recent = last_verified_frame_ >= 0 &&
+                        frame_index - last_verified_frame_ <= options_.loop.consistency_window_frames * options_.loop.vote_every_frames;
+    const bool consistent = recent && delta.translation.norm() <= options_.loop.consistency_m &&
+                            geometry::RotationAngleRad(delta.rotation) * 180 / M_PI <= options_.loop.consistency_deg;
     if (!consistent) {
       candidate.accepted = false;
-      candidate.message = "verified, waiting for a consistent loop at the next voting frame";
+      candidate.message = "verified, waiting for a consistent loop at the next voting frames";
     }
   }
-  candidate.correspondences = verified.num_correspondences;
-  candidate.rms_px = verified.rms_px;
-  candidate.position_jump_m = verified.position_jump_m;
-  candidate.rotation_jump_deg = verified.rotation_jump_deg;
-  candidate.world_from_cam_loop = verified.world_from_cam;
+  if (verified.success) {
+    last_verified_correction_ = correction;
+    last_verified_frame_ = frame_index;
+  }
 
   const bool due = last_closing_frame_ < 0 || frame_index - last_closing_frame_ >= options_.loop.min_frames_between_closings;
-  if (candidate.accepted && options_.closing.enabled && due) {
+  const bool worth_closing = verified.position_jump_m >= options_.loop.min_closing_m ||
+                             verified.rotation_jump_deg >= options_.loop.min_closing_deg;
+  if (candidate.accepted && options_.closing.enabled && due && worth_closing) {
     start = std::chrono::steady_clock::now();
     // The odometry made this frame a keyframe: it is the ring's last node itself.
     const bool current_is_keyframe = result->odometry.is_keyframe;
@@ -146,6 +155,8 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
       voter_.Reset();
       last_closing_frame_ = frame_index;
       path_since_closing_m_ = 0;
+      // The correction is applied: a later loop that agrees asks for none.
+      last_verified_correction_ = geometry::Rigid3d::Identity();
       ++num_closings_;
       result->closed = true;
       result->closing = std::move(closed);

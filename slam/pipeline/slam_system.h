@@ -105,6 +105,7 @@ class SlamSystem {
   // First keyframe of the segment tracked since a tracking loss, -1 while on the map.
   int lost_first_keyframe_ = -1;
   int lost_since_frame_ = -1;
+  int previous_inliers_ = 0;  // RANSAC inliers of the previous frame: was tracking healthy?
 };
 
 }  // namespace loopbench::pipeline
