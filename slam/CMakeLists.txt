@@ -28,4 +28,8 @@ if(LOOPBENCH_BUILD_BENCHMARKS)
   add_executable(appearance_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/loop/appearance_benchmark_main.cc)
   target_link_libraries(appearance_benchmark PRIVATE loopbench::slam_loop benchmark::benchmark loopbench_warnings)
   target_compile_definitions(appearance_benchmark PRIVATE LOOPBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # closing_benchmark: voting against 10k/100k landmarks, closing a ring by each method (issue 6).
+  add_executable(closing_benchmark ${CMAKE_CURRENT_SOURCE_DIR}/closing/closing_benchmark_main.cc)
+  target_link_libraries(closing_benchmark PRIVATE loopbench::slam_closing loopbench::slam_loop benchmark::benchmark
+                        loopbench_warnings)
 endif()
