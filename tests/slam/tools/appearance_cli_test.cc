@@ -14,6 +14,7 @@
 #include "slam/io/json_file.h"
 #include "tests/slam/features/stereo_texture.h"
 #include "tests/testing/paths.h"
+#include "tests/testing/run_tool.h"
 
 namespace loopbench::slam {
 namespace {
@@ -22,27 +23,10 @@ namespace fs = std::filesystem;
 using loopbench::testing::BinaryDir;
 using loopbench::testing::ScratchDir;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string ReadText(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::CommandResult;
 
 CommandResult RunSlam(const std::string& arguments, const fs::path& scratch) {
-  const std::string command = (BinaryDir() / "slam" / "loopbench-slam").string() + " " + arguments + " >" +
-                              (scratch / "stdout.txt").string() + " 2>" + (scratch / "stderr.txt").string();
-  const int status = std::system(command.c_str());
-  CommandResult result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = ReadText(scratch / "stdout.txt");
-  result.err = ReadText(scratch / "stderr.txt");
-  return result;
+  return testing::RunTool(BinaryDir() / "slam" / "loopbench-slam", arguments, scratch);
 }
 
 // The textured wall at z = 1.5 m seen from (x, 0, 0).
@@ -143,7 +127,7 @@ TEST_F(AppearanceCli, MissingVocabularyIsOneLineExit2) {
 
 TEST_F(AppearanceCli, TruncatedVocabularyIsOneLineExit2) {
   ASSERT_EQ(train_.exit_code, 0) << train_.err;
-  const std::string bytes = ReadText(Vocab());
+  const std::string bytes = testing::ReadTextFile(Vocab());
   const fs::path truncated = Dir() / "truncated.vocab";
   std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   const CommandResult r = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + truncated.string() + " --out " +

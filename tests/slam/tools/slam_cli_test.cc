@@ -19,6 +19,7 @@
 #include "slam/io/trajectory_io.h"
 #include "tests/slam/features/stereo_texture.h"
 #include "tests/testing/paths.h"
+#include "tests/testing/run_tool.h"
 
 namespace loopbench::slam {
 namespace {
@@ -28,28 +29,10 @@ using loopbench::testing::BinaryDir;
 using loopbench::testing::ScratchDir;
 using loopbench::testing::SourceDir;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
+using testing::CommandResult;
+using testing::RunTool;
 
-std::string ReadFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-CommandResult RunTool(const fs::path& tool, const std::string& arguments, const fs::path& scratch) {
-  const std::string command = tool.string() + " " + arguments + " >" + (scratch / "stdout.txt").string() + " 2>" +
-                              (scratch / "stderr.txt").string();
-  const int status = std::system(command.c_str());
-  CommandResult result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = ReadFile(scratch / "stdout.txt");
-  result.err = ReadFile(scratch / "stderr.txt");
-  return result;
-}
+std::string ReadFile(const fs::path& file) { return testing::ReadTextFile(file); }
 
 CommandResult RunSlam(const std::string& arguments, const fs::path& scratch) {
   return RunTool(BinaryDir() / "slam" / "loopbench-slam", arguments, scratch);
@@ -116,6 +99,17 @@ TEST(SlamCli, RunWritesTheRunFolder) {
   EXPECT_NEAR(trajectory.back().world_from_cam.translation.x(), 0.22, 0.01);
   EXPECT_EQ(trajectory[3].timestamp_ns, 300'000'000LL);
   EXPECT_GE(io::ReadTumTrajectory(run / "keyframes.txt").size(), 1u);
+  // The loop stage's files: no revisit in 12 frames along a wall, so no loop is accepted and the
+  // closed trajectory is the online one.
+  const auto closed = io::ReadTumTrajectory(run / "trajectory_closed.txt");
+  ASSERT_EQ(closed.size(), trajectory.size());
+  EXPECT_LT((closed.back().world_from_cam.translation - trajectory.back().world_from_cam.translation).norm(), 1e-9);
+  const auto loops = io::ReadJsonFile(run / "loops.json");
+  EXPECT_EQ(loops["schema"], "loopbench.loops/1");
+  for (const auto& c : loops["candidates"]) EXPECT_FALSE(c["accepted"].get<bool>());
+  EXPECT_EQ(io::ReadJsonFile(run / "loop_candidates.json")["candidates"].size(), loops["candidates"].size());
+  EXPECT_EQ(info["loops"]["closings"], 0);
+  EXPECT_TRUE(info["timings"].contains("verify"));
 }
 
 TEST(SlamCli, BadInputIsOneLineAndExitTwo) {
