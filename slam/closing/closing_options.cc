@@ -17,6 +17,9 @@ void ClosingOptions::Check() const {
   if (method != "cycle" && method != "pose_graph" && method != "constrained") {
     fail("method", "\"cycle\", \"pose_graph\" or \"constrained\"");
   }
+  if (ring_start != "since_last_closing" && ring_start != "revisited") {
+    fail("ring_start", "\"since_last_closing\" or \"revisited\"");
+  }
   if (!(odometry_sigma_m > 0)) fail("odometry_sigma_m", "a distance > 0");
   if (!(odometry_sigma_deg > 0)) fail("odometry_sigma_deg", "an angle > 0");
   if (!(loop_sigma_m > 0)) fail("loop_sigma_m", "a distance > 0");
@@ -30,6 +33,7 @@ ClosingOptions ReadClosingOptions(const nlohmann::json& object, const std::strin
   io::JsonFields fields(object, kPath, source);
   fields.Read("enabled", &options.enabled);
   fields.Read("method", &options.method);
+  fields.Read("ring_start", &options.ring_start);
   fields.Read("odometry_sigma_m", &options.odometry_sigma_m);
   fields.Read("odometry_sigma_deg", &options.odometry_sigma_deg);
   fields.Read("loop_sigma_m", &options.loop_sigma_m);
@@ -43,6 +47,7 @@ ClosingOptions ReadClosingOptions(const nlohmann::json& object, const std::strin
 nlohmann::json ToJson(const ClosingOptions& o) {
   return {{"enabled", o.enabled},
           {"method", o.method},
+          {"ring_start", o.ring_start},
           {"odometry_sigma_m", o.odometry_sigma_m},
           {"odometry_sigma_deg", o.odometry_sigma_deg},
           {"loop_sigma_m", o.loop_sigma_m},

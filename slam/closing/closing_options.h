@@ -14,6 +14,12 @@ struct ClosingOptions {
   // "constrained": seed 001's constrained optimisation (constrained_closure.h). The sigmas below
   // weigh the edges of both.
   std::string method = "cycle";
+  // Where the ring of a closing starts: "since_last_closing" = at the later of the revisited
+  // keyframe and the newest keyframe at the previous closing, so that only the drift gathered
+  // since then is spread and the map already made consistent stays fixed (closing at every
+  // revisit frame otherwise re-warps earlier laps by each loop's centimetres of noise);
+  // "revisited" = seed 000's ring, from the revisited keyframe to now.
+  std::string ring_start = "since_last_closing";
   // Pose graph: standard deviation of each odometry edge between consecutive ring nodes (m, deg),
   // used as its information matrix while the odometry reports no covariance; equal on every
   // edge, so the error spreads evenly as in the seed.

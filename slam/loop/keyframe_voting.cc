@@ -146,6 +146,7 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
       --last_candidate;
     }
   }
+  result.newest_candidate = last_candidate;
   int best = -1;
   for (int k = 0; k <= last_candidate && k < static_cast<int>(result.votes_per_keyframe.size()); ++k) {
     // Ties go to the older keyframe (strict >), which keeps the result independent of ordering.

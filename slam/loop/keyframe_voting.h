@@ -61,6 +61,8 @@ struct VoteResult {
   // N_j of every keyframe (index = keyframe_index), recent ones included.
   std::vector<int> votes_per_keyframe;
   int num_projected = 0;    // landmarks actually projected (after the per-keyframe culling)
+  // Keyframes [0, newest_candidate] may be candidates (older than the recent ones and min_age_s).
+  int newest_candidate = -1;
 };
 
 class KeyframeVoter {

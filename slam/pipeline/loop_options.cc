@@ -15,6 +15,7 @@ void LoopOptions::Check() const {
     throw InputError("options", std::string(kPath) + "." + field, "expected " + expected);
   };
   if (vote_every_frames < 1) fail("vote_every_frames", "at least 1");
+  if (!(view_distance_m_per_rad >= 0)) fail("view_distance_m_per_rad", "a length per radian >= 0");
   if (min_frames_between_closings < 1) fail("min_frames_between_closings", "at least 1");
   if (!(max_jump_m >= 0)) fail("max_jump_m", "a distance >= 0");
   if (!(max_jump_per_m >= 0)) fail("max_jump_per_m", "a ratio >= 0");
@@ -38,6 +39,8 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   io::JsonFields fields(object, kPath, source);
   fields.Read("vote_enabled", &options.vote_enabled);
   fields.Read("vote_every_frames", &options.vote_every_frames);
+  fields.Read("verify_nearest_view", &options.verify_nearest_view);
+  fields.Read("view_distance_m_per_rad", &options.view_distance_m_per_rad);
   fields.Read("min_frames_between_closings", &options.min_frames_between_closings);
   fields.Read("max_jump_m", &options.max_jump_m);
   fields.Read("max_jump_per_m", &options.max_jump_per_m);
@@ -62,6 +65,8 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
 nlohmann::json ToJson(const LoopOptions& o) {
   return {{"vote_enabled", o.vote_enabled},
           {"vote_every_frames", o.vote_every_frames},
+          {"verify_nearest_view", o.verify_nearest_view},
+          {"view_distance_m_per_rad", o.view_distance_m_per_rad},
           {"min_frames_between_closings", o.min_frames_between_closings},
           {"max_jump_m", o.max_jump_m},
           {"max_jump_per_m", o.max_jump_per_m},

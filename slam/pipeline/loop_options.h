@@ -19,6 +19,13 @@ struct LoopOptions {
   // Vote (and verify a candidate) every k-th frame. 1: the seed votes at every frame, and the
   // verified loops are what keeps the pose on the old map while a lap is revisited.
   int vote_every_frames = 1;
+  // When the voted keyframe (eq. 9's argmax) fails verification, also verify the eligible keyframe
+  // (enough votes, old enough) whose viewpoint is nearest the current pose: the most votes often
+  // go to a big keyframe seen from far off, while the nearest view is the easiest to match.
+  // false = the seed's rule, the argmax only.
+  bool verify_nearest_view = true;
+  // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
+  double view_distance_m_per_rad = 1.0;
   // An accepted loop is closed only when the frame is at least this many frames after the last
   // closing (1 = every accepted loop is closed): every closing re-anchors the whole ring.
   int min_frames_between_closings = 1;

@@ -1,5 +1,6 @@
 #include "slam/pipeline/slam_system.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -92,15 +93,27 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   if (!vote.success) return;
 
   start = std::chrono::steady_clock::now();
-  const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(vote.keyframe_index)];
-  const loop::VerifyResult verified =
-      verifier_.Verify(left, keyframe, global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+  int keyframe_index = vote.keyframe_index;
+  loop::VerifyResult verified = verifier_.Verify(left, global_map().keyframes()[static_cast<size_t>(keyframe_index)],
+                                                 global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+  if (!verified.success && options_.loop.verify_nearest_view) {
+    const int nearest = NearestViewKeyframe(vote, world_from_cam_vo);
+    if (nearest >= 0 && nearest != keyframe_index) {
+      loop::VerifyResult second = verifier_.Verify(left, global_map().keyframes()[static_cast<size_t>(nearest)], global_map(),
+                                                   world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+      if (second.success) {
+        verified = std::move(second);
+        keyframe_index = nearest;
+      }
+    }
+  }
   result->loop_times.verify_s = SecondsSince(start);
+  const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(keyframe_index)];
   LoopCandidate candidate;
   candidate.query_frame = frame_index;
   candidate.match_frame = keyframe.frame_index;
-  candidate.match_keyframe = vote.keyframe_index;
-  candidate.votes = vote.votes;
+  candidate.match_keyframe = keyframe_index;
+  candidate.votes = vote.votes_per_keyframe[static_cast<size_t>(keyframe_index)];
   candidate.score = verified.num_inliers;
   candidate.inliers = verified.num_inliers;
   candidate.verified = verified.success;
@@ -146,7 +159,11 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     start = std::chrono::steady_clock::now();
     // The odometry made this frame a keyframe: it is the ring's last node itself.
     const bool current_is_keyframe = result->odometry.is_keyframe;
-    closing::ClosingResult closed = closing::CloseLoop(&odometry_.mutable_global_map(), vote.keyframe_index,
+    // The revisited keyframe anchors the loop's pose; the ring may start later (ClosingOptions::ring_start).
+    const int ring_start = options_.closing.ring_start == "since_last_closing"
+                               ? std::max(keyframe_index, last_closing_keyframe_)
+                               : keyframe_index;
+    closing::ClosingResult closed = closing::CloseLoop(&odometry_.mutable_global_map(), ring_start,
                                                        world_from_cam_vo, verified.world_from_cam, options_.closing,
                                                        current_is_keyframe);
     if (closed.success) {
@@ -154,6 +171,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
       odometry_.SetPose(closed.world_from_current);
       voter_.Reset();
       last_closing_frame_ = frame_index;
+      last_closing_keyframe_ = static_cast<int>(global_map().keyframes().size()) - 1;
       path_since_closing_m_ = 0;
       // The correction is applied: a later loop that agrees asks for none.
       last_verified_correction_ = geometry::Rigid3d::Identity();
@@ -167,6 +185,27 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   }
   candidates_.push_back(candidate);
   result->loop = std::move(candidate);
+}
+
+int SlamSystem::NearestViewKeyframe(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam) const {
+  const auto& keyframes = global_map().keyframes();
+  const auto& voting = options_.loop.voting;
+  int nearest = -1;
+  double nearest_distance = 0;
+  for (int k = 0; k <= vote.newest_candidate && k < static_cast<int>(vote.votes_per_keyframe.size()); ++k) {
+    const int votes = vote.votes_per_keyframe[static_cast<size_t>(k)];
+    const int owned = static_cast<int>(keyframes[static_cast<size_t>(k)].landmark_ids.size());
+    if (votes < voting.min_votes || votes < voting.min_vote_fraction * owned) continue;
+    const geometry::Rigid3d& pose = keyframes[static_cast<size_t>(k)].world_from_cam;
+    const double distance = (pose.translation - world_from_cam.translation).norm() +
+                            options_.loop.view_distance_m_per_rad *
+                                geometry::RotationAngleRad(pose.rotation.inverse() * world_from_cam.rotation);
+    if (nearest < 0 || distance < nearest_distance) {
+      nearest = k;
+      nearest_distance = distance;
+    }
+  }
+  return nearest;
 }
 
 void SlamSystem::RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result) {

@@ -86,6 +86,8 @@ class SlamSystem {
  private:
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, SlamFrameResult* result);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
+  // The eligible keyframe (LoopOptions::verify_nearest_view) nearest the pose, -1 if none.
+  int NearestViewKeyframe(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam) const;
 
   SlamOptions options_;
   odometry::StereoOdometry odometry_;
@@ -96,6 +98,7 @@ class SlamSystem {
   std::vector<LoopCandidate> candidates_;
   int num_closings_ = 0;
   int last_closing_frame_ = -1;
+  int last_closing_keyframe_ = -1;  // the newest keyframe when the last closing was made
   // Distance travelled (odometry) since the last closing, for the drift bound of LoopOptions.
   double path_since_closing_m_ = 0;
   std::optional<geometry::Rigid3d> previous_world_from_cam_;
