@@ -20,11 +20,14 @@ struct ClosingOptions {
   // revisit frame otherwise re-warps earlier laps by each loop's centimetres of noise);
   // "revisited" = seed 000's ring, from the revisited keyframe to now.
   std::string ring_start = "since_last_closing";
-  // Pose graph: standard deviation of each odometry edge between consecutive ring nodes (m, deg),
-  // used as its information matrix while the odometry reports no covariance; equal on every
-  // edge, so the error spreads evenly as in the seed.
-  double odometry_sigma_m = 0.01;
-  double odometry_sigma_deg = 0.1;
+  // Pose graph and constrained: standard deviation of each odometry edge between consecutive
+  // ring nodes (m, deg), used as its information matrix while the odometry reports no
+  // covariance; equal on every edge, so the error spreads evenly as in the seed. The ratio
+  // decides how a loop error is split between turning and shifting the ring: on the office run
+  // 5 mm / 0.5 deg gave an ATE after closing of 0.082 m, 10 mm / 0.1 deg 0.16 m (the office
+  // odometry drifts more in heading than in position).
+  double odometry_sigma_m = 0.005;
+  double odometry_sigma_deg = 0.5;
   // Pose graph: standard deviation of the loop edge (m, deg). Much smaller than the odometry's
   // because P3P against the revisited landmarks has no accumulated drift.
   double loop_sigma_m = 0.001;
