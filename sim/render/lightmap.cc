@@ -94,6 +94,8 @@ Lightmaps::Lightmaps(const Scene& scene, double spacing_m) {
       jobs.push_back(job);
     }
   }
+  // Float indices of the texels (4 per texel) must fit the 32-bit lanes of a SIMD gather.
+  LB_CHECK(total < (std::size_t{1} << 29), "the lightmaps need more than 2^29 samples");
   texels_.resize(total);
 
   // Pass 2 (parallel over triangles, each sample on its own): the irradiance.
@@ -136,6 +138,8 @@ Lightmaps::Lightmaps(const Scene& scene, double spacing_m) {
       const TriangleJob& job = jobs[k++];
       map.front = job.has_front ? texels_.data() + job.front_offset : nullptr;
       map.back = job.has_back ? texels_.data() + job.back_offset : nullptr;
+      map.front_index = job.has_front ? static_cast<int>(job.front_offset) : -1;
+      map.back_index = job.has_back ? static_cast<int>(job.back_offset) : -1;
       map.nu = job.nu;
       map.nv = job.nv;
       map.max_i = static_cast<float>(job.nu - 1);

@@ -42,6 +42,8 @@ struct TriangleLightmap {
   const LightmapTexel* back = nullptr;
   int nu = 2, nv = 2;              // samples along u and v, >= 2
   float max_i = 1, max_j = 1;      // nu - 1, nv - 1
+  // The same grids as indices into Lightmaps::texels() (-1 for null), for SIMD gathers.
+  int front_index = -1, back_index = -1;
 };
 
 class Lightmaps {
@@ -63,6 +65,8 @@ class Lightmaps {
   // Per mesh, an array indexed by primID (empty meshes get an empty array).
   const TriangleLightmap* mesh(int geom_id) const { return triangles_[static_cast<std::size_t>(geom_id)].data(); }
   const LightmapTexel& ambient() const { return ambient_; }
+  // Every grid's first float: texel k of texels() starts at texel_floats()[4 k].
+  const float* texel_floats() const { return texels_.empty() ? &ambient_.r : &texels_[0].r; }
   // Every grid of every triangle, in mesh and primID order (for tests and statistics).
   const std::vector<LightmapTexel>& texels() const { return texels_; }
 

@@ -123,6 +123,38 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
   }
 }
 
+bool Texture::HasSample8() {
+#if defined(__AVX2__)
+  return true;
+#else
+  return false;
+#endif
+}
+
+void Texture::SampleMany(const float* u, const float* v, const float* lod, int n, float* r, float* g, float* b) const {
+  int k = 0;
+#if defined(__AVX2__)
+  for (; k + 8 <= n; k += 8) {
+    __m256 r8, g8, b8;
+    if (!Sample8(_mm256_loadu_ps(u + k), _mm256_loadu_ps(v + k), _mm256_loadu_ps(lod + k), &r8, &g8, &b8)) {
+      Sample4(u + k, v + k, lod + k, r + k, g + k, b + k);
+      Sample4(u + k + 4, v + k + 4, lod + k + 4, r + k + 4, g + k + 4, b + k + 4);
+      continue;
+    }
+    _mm256_storeu_ps(r + k, r8);
+    _mm256_storeu_ps(g + k, g8);
+    _mm256_storeu_ps(b + k, b8);
+  }
+#endif
+  for (; k + 4 <= n; k += 4) Sample4(u + k, v + k, lod + k, r + k, g + k, b + k);
+  for (; k < n; ++k) {
+    const Rgb texel = Sample(u[k], v[k], lod[k]);
+    r[k] = texel.r;
+    g[k] = texel.g;
+    b[k] = texel.b;
+  }
+}
+
 Rgb Texture::Texel(int level_index, int x, int y) const {
   LB_CHECK(level_index >= 0 && level_index < num_levels(), "mip level out of range");
   const Level& level = levels_[static_cast<std::size_t>(level_index)];

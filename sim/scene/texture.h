@@ -16,6 +16,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 namespace loopbench::sim {
 
@@ -83,6 +86,55 @@ class Texture {
     }
   }
 
+#if defined(__AVX2__)
+  // Sample() at eight points given as vectors, when all eight read the same mip levels and
+  // need no Reduce(): writes r, g, b and returns true, with exactly the bits of Sample() in
+  // every lane (the same operations in the same order); else returns false and writes nothing.
+  // Only in AVX2 builds (the renderer's SoA shading).
+  bool Sample8(__m256 u, __m256 v, __m256 lod, __m256* r, __m256* g, __m256* b) const {
+    const __m256 limit = _mm256_set1_ps(max_repeats_);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+    // Within max_repeats_ also means finite (NaN and inf fail the ordered comparison).
+    const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(u, abs_mask), limit, _CMP_LT_OQ),
+                                        _mm256_cmp_ps(_mm256_and_ps(v, abs_mask), limit, _CMP_LT_OQ));
+    if (_mm256_movemask_ps(inside) != 0xFF) return false;
+    const int last = static_cast<int>(levels_.size()) - 1;
+    const __m256 positive = _mm256_cmp_ps(lod, _mm256_setzero_ps(), _CMP_GT_OQ);
+    const int positive_bits = _mm256_movemask_ps(positive);
+    int level;
+    if (positive_bits == 0) {
+      level = -1;  // level 0 alone
+    } else if (positive_bits != 0xFF) {
+      return false;
+    } else {
+      const __m256 at_last = _mm256_cmp_ps(lod, _mm256_set1_ps(static_cast<float>(last)), _CMP_GE_OQ);
+      const int last_bits = _mm256_movemask_ps(at_last);
+      if (last_bits == 0xFF) {
+        level = last;
+      } else if (last_bits != 0) {
+        return false;
+      } else {
+        const __m256i floor = _mm256_cvttps_epi32(lod);  // lod > 0: truncation is floor
+        level = _mm256_cvtsi256_si32(floor);
+        if (_mm256_movemask_epi8(_mm256_cmpeq_epi32(floor, _mm256_set1_epi32(level))) != -1) return false;
+      }
+    }
+    Vec8x3 out;
+    if (level < 0 || level == last) {
+      out = SampleLevel8(levels_[level < 0 ? 0 : last], u, v);
+    } else {
+      const __m256 t = _mm256_sub_ps(lod, _mm256_set1_ps(static_cast<float>(level)));
+      const Vec8x3 fine = SampleLevel8(levels_[level], u, v);
+      const Vec8x3 coarse = SampleLevel8(levels_[level + 1], u, v);
+      for (int c = 0; c < 3; ++c) out.c[c] = Lerp8(fine.c[c], coarse.c[c], t);
+    }
+    *r = out.c[0];
+    *g = out.c[1];
+    *b = out.c[2];
+    return true;
+  }
+#endif
+
   // Starts loading the texels Sample(u, v, lod) will read (both levels) without waiting for
   // them: a caller that prefetches a whole packet first keeps many cache misses in flight
   // instead of one after the other. No effect on results.
@@ -94,6 +146,13 @@ class Texture {
     PrefetchLevel(levels_[level], u, v);
     if (level < last && lod > 0) PrefetchLevel(levels_[level + 1], u, v);
   }
+
+  // Sample() at n points into r, g, b (n each) through the widest SIMD path of this build
+  // (Sample8() in AVX2 builds, Sample4() otherwise, one at a time for the rest), so that tests
+  // compiled without AVX2 can check that path against Sample() bit for bit.
+  void SampleMany(const float* u, const float* v, const float* lod, int n, float* r, float* g, float* b) const;
+  // True if this build has Sample8() (the sim targets were compiled with AVX2).
+  static bool HasSample8();
 
   // The decoded texel (x, y) of mip level `level` (for tests and statistics).
   Rgb Texel(int level, int x, int y) const;
@@ -255,6 +314,57 @@ class Texture {
       const __m128 top = Lerp4(a.c[k], b.c[k], tx);
       const __m128 bottom = Lerp4(c.c[k], d.c[k], tx);
       out.c[k] = Lerp4(top, bottom, ty);
+    }
+    return out;
+  }
+#endif
+
+#if defined(__AVX2__)
+  struct Vec8x3 {
+    __m256 c[3];  // r, g, b of eight points
+  };
+  static __m256 Lerp8(__m256 a, __m256 b, __m256 t) { return _mm256_add_ps(a, _mm256_mul_ps(_mm256_sub_ps(b, a), t)); }
+  // Eight texels by index (one gather), decoded channel by channel like DecodeTexel().
+  static Vec8x3 Fetch8(const std::uint32_t* texels, __m256i index) {
+    // Eight scalar loads: faster than vpgatherdd on the machines measured (AMD Zen).
+    alignas(32) std::uint32_t i[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(i), index);
+    const __m256i t = _mm256_setr_epi32(
+        static_cast<int>(texels[i[0]]), static_cast<int>(texels[i[1]]), static_cast<int>(texels[i[2]]),
+        static_cast<int>(texels[i[3]]), static_cast<int>(texels[i[4]]), static_cast<int>(texels[i[5]]),
+        static_cast<int>(texels[i[6]]), static_cast<int>(texels[i[7]]));
+    const __m256i byte = _mm256_set1_epi32(0xFF);
+    const __m256 scale = _mm256_set1_ps(kDecodeScale);
+    Vec8x3 out;
+    for (int c = 0; c < 3; ++c) {
+      const __m256 q = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(t, 8 * c), byte));
+      out.c[c] = _mm256_mul_ps(_mm256_mul_ps(q, q), scale);
+    }
+    return out;
+  }
+  Vec8x3 SampleLevel8(const Level& level, __m256 u, __m256 v) const {
+    const __m256 half = _mm256_set1_ps(0.5f);
+    const __m256 x = _mm256_sub_ps(_mm256_mul_ps(u, _mm256_set1_ps(level.width_f)), half);
+    const __m256 y = _mm256_sub_ps(_mm256_mul_ps(v, _mm256_set1_ps(level.height_f)), half);
+    const __m256 fx = _mm256_floor_ps(x), fy = _mm256_floor_ps(y);  // floor is exact: = FloorToInt
+    const __m256i ix = _mm256_cvttps_epi32(fx), iy = _mm256_cvttps_epi32(fy);
+    const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
+    const __m256i mask_x = _mm256_set1_epi32(static_cast<int>(level.mask_x));
+    const __m256i mask_y = _mm256_set1_epi32(static_cast<int>(level.mask_y));
+    const __m256i one = _mm256_set1_epi32(1);
+    const __m256i x0 = _mm256_and_si256(ix, mask_x), y0 = _mm256_and_si256(iy, mask_y);
+    const __m256i x1 = _mm256_and_si256(_mm256_add_epi32(x0, one), mask_x);
+    const __m256i y1 = _mm256_and_si256(_mm256_add_epi32(y0, one), mask_y);
+    const __m128i shift = _mm_cvtsi32_si128(level.width_shift);
+    const __m256i row0 = _mm256_sll_epi32(y0, shift), row1 = _mm256_sll_epi32(y1, shift);
+    const std::uint32_t* texels = texels_.data() + base_ + level.offset;
+    const Vec8x3 a = Fetch8(texels, _mm256_add_epi32(row0, x0)), b = Fetch8(texels, _mm256_add_epi32(row0, x1));
+    const Vec8x3 c = Fetch8(texels, _mm256_add_epi32(row1, x0)), d = Fetch8(texels, _mm256_add_epi32(row1, x1));
+    Vec8x3 out;
+    for (int k = 0; k < 3; ++k) {
+      const __m256 top = Lerp8(a.c[k], b.c[k], tx);
+      const __m256 bottom = Lerp8(c.c[k], d.c[k], tx);
+      out.c[k] = Lerp8(top, bottom, ty);
     }
     return out;
   }

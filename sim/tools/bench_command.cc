@@ -16,6 +16,7 @@ void RunBenchCommand(const BenchCommandArgs& args) {
   SimOptions options = ReadSimOptions(config, args.config_file.empty() ? "--set" : args.config_file.string());
   if (args.threads) options.render.threads = *args.threads;
   if (args.frames < 1) throw InputError("--frames", "", "expected a positive frame count");
+  if (args.only_case < 0 || args.only_case > 3) throw InputError("--case", "", "expected 0 (all), 1, 2 or 3");
   const Scene scene = LoadScene(args.scene_file, options.seed);
   const Trajectory trajectory = LoadTrajectory(args.trajectory_file, options.seed);
   std::vector<geometry::Rigid3d> poses;
@@ -31,8 +32,10 @@ void RunBenchCommand(const BenchCommandArgs& args) {
     int samples_per_pixel;
     bool shadows;
   };
+  int index = 0;
   for (const Case& c : {Case{"1 spp, shadows off", 1, false}, Case{"1 spp, shadows on", 1, true},
                         Case{"4 spp, shadows on", 4, true}}) {
+    if (args.only_case != 0 && ++index != args.only_case) continue;
     RenderOptions render = options.render;
     render.samples_per_pixel = c.samples_per_pixel;
     render.shadows = c.shadows;

@@ -14,6 +14,7 @@ struct BenchCommandArgs {
   int frames = 5;        // poses taken evenly along the trajectory
   int repetitions = 3;   // best of this many per configuration
   std::optional<int> threads;
+  int only_case = 0;     // 1, 2 or 3: run only that configuration (for profiling); 0: all
   std::filesystem::path config_file;
   std::vector<std::string> overrides;
 };

@@ -197,6 +197,41 @@ TEST(Texture, FourAtOnceGivesTheBitsOfOneAtATime) {
   EXPECT_EQ(checked, 16000);
 }
 
+// Groups of eight through SampleMany (Sample8 in AVX2 builds): mostly one level for all eight
+// (the SIMD case, including lod <= 0 and lod past the last level and wrap-around at the
+// texture's edge), sometimes mixed levels or lanes that need Reduce() (one at a time).
+TEST(Texture, EightAtOnceGivesTheBitsOfOneAtATime) {
+  const int width = 64, height = 32;
+  std::vector<Rgb> texels;
+  for (int i = 0; i < width * height; ++i) texels.push_back({Hash01(3 * i + 7), Hash01(3 * i + 8), Hash01(3 * i + 9)});
+  const Texture texture(width, height, texels);
+  ASSERT_EQ(texture.num_levels(), 7);
+  constexpr int kGroups = 3000, kLanes = 8;
+  std::vector<float> u(kGroups * kLanes), v(u.size()), lod(u.size()), r(u.size()), g(u.size()), b(u.size());
+  for (int k = 0; k < kGroups; ++k) {
+    const float shared_lod = 9.0f * Hash01(70000 + k) - 1.5f;  // some <= 0, some past the last level
+    const float base_u = 4.0f * Hash01(71000 + k) - 2.0f, base_v = 4.0f * Hash01(72000 + k) - 2.0f;
+    for (int i = 0; i < kLanes; ++i) {
+      const int at = kLanes * k + i;
+      // Neighbouring points like a pixel block; every 5th group spreads them over the texture.
+      const float spread = k % 5 == 0 ? 1.0f : 0.02f;
+      u[at] = base_u + spread * Hash01(80000 + at);
+      v[at] = base_v + spread * Hash01(90000 + at);
+      lod[at] = k % 7 == 3 ? 7.0f * Hash01(100000 + at) - 1.0f : shared_lod + 0.001f * static_cast<float>(i);
+    }
+    if (k % 40 == 1) u[kLanes * k + k % kLanes] = std::nanf("");
+    if (k % 40 == 2) v[kLanes * k + k % kLanes] = -7e8f;
+    if (k % 40 == 3) lod[kLanes * k + k % kLanes] = std::nanf("");
+  }
+  texture.SampleMany(u.data(), v.data(), lod.data(), static_cast<int>(u.size()), r.data(), g.data(), b.data());
+  for (std::size_t at = 0; at < u.size(); ++at) {
+    const Rgb one = texture.Sample(u[at], v[at], lod[at]);
+    ASSERT_EQ(r[at], one.r) << "point " << at << " (SIMD build: " << Texture::HasSample8() << ")";
+    ASSERT_EQ(g[at], one.g) << "point " << at;
+    ASSERT_EQ(b[at], one.b) << "point " << at;
+  }
+}
+
 TEST(Texture, WrapsManyRepeatsAndNegativeCoordinates) {
   const int size = 8;
   std::vector<Rgb> texels;
