@@ -147,6 +147,15 @@ def main():
                "--align", eval_spec.get("align", "se3"), "--segments-m", eval_spec.get("segments_m", "1,2,4,8,16"),
                "--out", eval_dir]
     timings["eval_s"] = run(command, "eval")
+    # The loop stage: trajectory_closed.txt and loops.json through `loopbench-eval run` (plots of
+    # the trajectory before and after closing, PR curves) into ROOT/<name>/eval_run.
+    eval_run_dir = os.path.join(out, "eval_run")
+    run_metrics = None
+    if os.path.exists(os.path.join(run_dir, "loops.json")):
+        command = [tools["loopbench-eval"], "run", "--dataset", dataset, "--run", run_dir, "--out", eval_run_dir]
+        timings["eval_run_s"] = run(command, "eval run")
+        with open(os.path.join(eval_run_dir, "metrics.json")) as f:
+            run_metrics = json.load(f)
 
     with open(os.path.join(eval_dir, "metrics.json")) as f:
         metrics = json.load(f)
@@ -170,6 +179,15 @@ def main():
         "kitti_per_length": [{k: x.get(k) for k in ("length_m", "trans_pct", "rot_deg_per_m")}
                              for x in find(metrics, "kitti.per_length") or []],
     }
+    if run_metrics is not None:
+        headline.update({
+            "closed_ate_rmse_m": find(run_metrics, "trajectory_closed.se3.ate.rmse_m"),
+            "closings": find(run_info, "loops.closings"),
+            "relocalizations": find(run_info, "loops.relocalizations"),
+            "loop_precision": find(run_metrics, "loops.vote.precision"),
+            "loop_recall": find(run_metrics, "loops.vote.recall"),
+            "loop_recall_at_100_precision": find(run_metrics, "loops.vote.recall_at_100_precision"),
+        })
     headline.update({k: round(v, 3) for k, v in timings.items()})
     print(json.dumps(headline, indent=2))
     with open(os.path.join(out, "headline.json"), "w") as f:
