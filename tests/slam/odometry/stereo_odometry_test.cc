@@ -8,24 +8,7 @@
 namespace loopbench::odometry {
 namespace {
 
-// A textured wall at z = wall_z_m in the world, seen by a rig whose left camera sits at
-// (camera_x_m, 0, 0) looking along +z: each pixel's intensity is the wall texture at the point
-// its ray hits, so the stereo pair and the sequence are exact.
-cv::Mat RenderWall(const std::vector<testing::Wave>& waves, const geometry::PinholeCamera& camera, double camera_x_m,
-                   double wall_z_m) {
-  cv::Mat image(camera.height_px, camera.width_px, CV_8UC1);
-  constexpr double kTexturePxPerM = 200;
-  for (int y = 0; y < camera.height_px; ++y) {
-    for (int x = 0; x < camera.width_px; ++x) {
-      const double wx = camera_x_m + (x - camera.cx_px) / camera.fx_px * wall_z_m;
-      const double wy = (y - camera.cy_px) / camera.fy_px * wall_z_m;
-      double value = 128;
-      for (const auto& w : waves) value += w.amplitude * std::sin(w.kx * wx * kTexturePxPerM + w.ky * wy * kTexturePxPerM + w.phase);
-      image.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(value);
-    }
-  }
-  return image;
-}
+using testing::RenderWall;
 
 geometry::StereoRig Rig() {
   geometry::StereoRig rig;

@@ -32,17 +32,7 @@ CommandResult RunSlam(const std::string& arguments, const fs::path& scratch) {
 // The textured wall at z = 1.5 m seen from (x, 0, 0).
 cv::Mat Wall(const geometry::PinholeCamera& camera, double camera_x_m) {
   static const auto waves = testing::TextureWaves(17);
-  cv::Mat image(camera.height_px, camera.width_px, CV_8UC1);
-  for (int y = 0; y < camera.height_px; ++y) {
-    for (int x = 0; x < camera.width_px; ++x) {
-      const double wx = 200 * (camera_x_m + (x - camera.cx_px) / camera.fx_px * 1.5);
-      const double wy = 200 * ((y - camera.cy_px) / camera.fy_px * 1.5);
-      double value = 128;
-      for (const auto& w : waves) value += w.amplitude * std::sin(w.kx * wx + w.ky * wy + w.phase);
-      image.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(value);
-    }
-  }
-  return image;
+  return testing::RenderWall(waves, camera, camera_x_m, 1.5);
 }
 
 // 2 x `half` frames: along the wall 5 cm per frame, then the same positions again (a revisit).
