@@ -74,4 +74,18 @@ void CheckOptionsFrom(const Options& options, const std::string& source) {
   }
 }
 
+// The same for a stage whose options struct is read under different paths (e.g.
+// "loop.appearance.significance"): Check() names the field under its own default path, and the
+// error is re-labelled to `path` + "." + the field.
+template <typename Options>
+void CheckOptionsAt(const Options& options, const std::string& path, const std::string& source) {
+  try {
+    options.Check();
+  } catch (const InputError& error) {
+    const std::string& place = error.place();
+    const size_t dot = place.rfind('.');
+    throw InputError(source, path + (dot == std::string::npos ? "." + place : place.substr(dot)), error.problem());
+  }
+}
+
 }  // namespace loopbench::io

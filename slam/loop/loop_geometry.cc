@@ -77,11 +77,7 @@ LoopGeometryOptions ReadLoopGeometryOptions(const nlohmann::json& object, const 
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
   if (fields.Has("stereo")) o.stereo = features::ReadStereoMatchOptions(fields.Child("stereo"), source);
   fields.Finish();
-  try {
-    o.Check();
-  } catch (const InputError& e) {
-    throw InputError(source, e.place(), e.problem());
-  }
+  io::CheckOptionsFrom(o, source);
   return o;
 }
 

@@ -43,11 +43,7 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   o.significance = ReadSignificanceOptions(fields.Child("significance"), path + ".significance", source);
   o.geometry = ReadLoopGeometryOptions(fields.Child("geometry"), path + ".geometry", source);
   fields.Finish();
-  try {
-    o.Check();
-  } catch (const InputError& e) {
-    throw InputError(source, e.place(), e.problem());
-  }
+  io::CheckOptionsFrom(o, source);
   return o;
 }
 

@@ -44,11 +44,7 @@ SignificanceOptions ReadSignificanceOptions(const nlohmann::json& object, const 
   fields.Read("seed", &options.seed);
   fields.Read("enabled", &options.enabled);
   fields.Finish();
-  try {
-    options.Check();
-  } catch (const InputError& e) {
-    throw InputError(source, path + e.place().substr(e.place().rfind('.')), e.problem());
-  }
+  io::CheckOptionsAt(options, path, source);
   return options;
 }
 

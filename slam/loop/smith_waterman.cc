@@ -103,11 +103,7 @@ SequenceOptions ReadSequenceOptions(const nlohmann::json& object, const std::str
   fields.Read("max_gap", &options.max_gap);
   fields.Read("reverse", &options.reverse);
   fields.Finish();
-  try {
-    options.Check();
-  } catch (const InputError& e) {
-    throw InputError(source, path + e.place().substr(e.place().rfind('.')), e.problem());
-  }
+  io::CheckOptionsAt(options, path, source);
   return options;
 }
 
