@@ -6,7 +6,7 @@ loopbench_library(NAME loopbench_slam_io ALIAS loopbench::slam_io DIR ${CMAKE_CU
 loopbench_library(NAME loopbench_slam_features ALIAS loopbench::slam_features DIR ${CMAKE_CURRENT_SOURCE_DIR}/features
                   DEPS loopbench::slam_io opencv_imgproc opencv_video opencv_features2d)
 loopbench_library(NAME loopbench_slam_odometry ALIAS loopbench::slam_odometry DIR ${CMAKE_CURRENT_SOURCE_DIR}/odometry
-                  DEPS loopbench::slam_features opencv_calib3d)
+                  DEPS loopbench::slam_features opencv_calib3d Ceres::ceres)
 loopbench_library(NAME loopbench_slam_loop ALIAS loopbench::slam_loop DIR ${CMAKE_CURRENT_SOURCE_DIR}/loop
                   DEPS loopbench::slam_odometry opencv_features2d opencv_calib3d)
 loopbench_library(NAME loopbench_slam_closing ALIAS loopbench::slam_closing DIR ${CMAKE_CURRENT_SOURCE_DIR}/closing

@@ -24,6 +24,12 @@ struct Landmark {
   double sum_weight = 0;
   Eigen::Vector3d weighted_sum_in_world = Eigen::Vector3d::Zero();
   int num_stereo_observations = 0;
+  // Sliding-window bundle adjustment (OdometryOptions::window): the Gaussian prior from the
+  // observations that have left the window, as information H (1/m^2 for 1 px image noise) and
+  // information vector b = H * mean, so that rank-deficient priors (left-image observations
+  // only) add up exactly. Zero = no prior.
+  Eigen::Matrix3d prior_information = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d prior_information_vector = Eigen::Vector3d::Zero();
 };
 
 struct Keyframe {

@@ -1,6 +1,8 @@
 #include "slam/odometry/stereo_odometry.h"
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "slam/io/error.h"
@@ -112,6 +114,7 @@ OdometryOptions ReadOdometryOptions(const nlohmann::json& features, const nlohma
     options.pose = ReadPoseRansacOptions(fields.Child("pose"), source);
     options.keyframe = ReadKeyframeOptions(fields.Child("keyframe"), source);
     options.refine = ReadLandmarkRefineOptions(fields.Child("refine"), source);
+    options.window = ReadWindowBundleOptions(fields.Child("window"), source);
     fields.Finish();
   }
   return options;
@@ -121,21 +124,24 @@ nlohmann::json ToJson(const OdometryOptions& o) {
   return {{"features", {{"harris", features::ToJson(o.harris)}, {"stereo", features::ToJson(o.stereo)}}},
           {"odometry",
            {{"tracking", features::ToJson(o.tracking)}, {"pose", ToJson(o.pose)}, {"keyframe", ToJson(o.keyframe)},
-            {"refine", ToJson(o.refine)}}}};
+            {"refine", ToJson(o.refine)}, {"window", ToJson(o.window)}}}};
 }
 
 StereoOdometry::StereoOdometry(const geometry::StereoRig& rig, const OdometryOptions& options,
                                const geometry::Rigid3d& world_from_first_cam)
-    : rig_(rig), options_(options), world_from_cam_(world_from_first_cam) {
+    : rig_(rig), options_(options), world_from_cam_(world_from_first_cam), window_(rig, options.window) {
   options_.harris.Check();
   options_.stereo.Check();
   options_.tracking.Check();
   options_.pose.Check();
   options_.keyframe.Check();
   options_.refine.Check();
+  options_.window.Check();
 }
 
-void StereoOdometry::RefineLandmarks(const cv::Mat& left, const cv::Mat& right, FrameResult* result) {
+void StereoOdometry::RefineLandmarks(const cv::Mat& left, const cv::Mat& right, FrameResult* result,
+                                     std::vector<double>* disparities_px) {
+  disparities_px->assign(local_map_.landmarks.size(), std::numeric_limits<double>::quiet_NaN());
   const auto start = std::chrono::steady_clock::now();
   const int levels = options_.refine.pyramid_levels;
   features::BuildFloatPyramid(left, levels, &left_pyramid_);
@@ -157,9 +163,11 @@ void StereoOdometry::RefineLandmarks(const cv::Mat& left, const cv::Mat& right, 
         point_in_cam->z() > options_.keyframe.max_depth_m) {
       continue;
     }
+    (*disparities_px)[i] = match.disparity_px;
+    ++result->num_refined;
+    if (options_.window.enabled) continue;  // the window bundle adjustment uses the match
     AddStereoObservation(&landmark, world_from_cam_ * *point_in_cam, point_in_cam->z());
     global_map_.UpdatePoint(landmark.id, landmark.point_in_world);
-    ++result->num_refined;
   }
   result->times.stereo_s += SecondsSince(start);
 }
@@ -222,6 +230,27 @@ void StereoOdometry::CreateKeyframe(int frame_index, std::int64_t timestamp_ns, 
   result->is_keyframe = true;
 }
 
+void StereoOdometry::AdjustWindow(int frame_index, bool is_keyframe, const std::vector<WindowObservation>& tracked,
+                                  std::int64_t first_new_landmark_id, FrameResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  WindowFrame frame;
+  frame.frame_index = frame_index;
+  frame.keyframe_index = is_keyframe ? global_map_.keyframes().back().keyframe_index : -1;
+  frame.world_from_cam = world_from_cam_;
+  frame.observations = tracked;
+  // The landmarks this frame's keyframe created, with the stereo match that made them.
+  for (size_t i = 0; i < local_map_.landmarks.size(); ++i) {
+    const Landmark& landmark = local_map_.landmarks[i];
+    if (landmark.id < first_new_landmark_id) continue;
+    frame.observations.push_back({landmark.id, local_map_.last_px[i], landmark.disparity_px});
+  }
+  window_.AddFrame(std::move(frame), &local_map_);
+  const WindowBundleResult adjusted = window_.Optimize(&local_map_, &global_map_);
+  if (adjusted.optimized) world_from_cam_ = window_.newest_world_from_cam();
+  result->window_optimized = adjusted.optimized;
+  result->times.window_s += SecondsSince(start);
+}
+
 FrameResult StereoOdometry::ProcessFrame(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left_image,
                                          const cv::Mat& right_image) {
   const auto frame_start = std::chrono::steady_clock::now();
@@ -236,6 +265,7 @@ FrameResult StereoOdometry::ProcessFrame(int frame_index, std::int64_t timestamp
   result.times.tracking_s += SecondsSince(start);
 
   bool need_keyframe = !has_previous_;
+  std::vector<WindowObservation> tracked;  // this frame's observations of tracked landmarks
   if (has_previous_) {
     if (static_cast<int>(local_map_.landmarks.size()) < options_.keyframe.min_landmarks) {
       result.tracking_lost = true;
@@ -278,16 +308,26 @@ FrameResult StereoOdometry::ProcessFrame(int frame_index, std::int64_t timestamp
         local_map_.Keep(keep);
         result.spread = SpatialSpread(local_map_.last_px, left.size());
         need_keyframe = pose.num_inliers < options_.keyframe.min_inliers || result.spread < options_.keyframe.min_spread;
-        if (options_.refine.enabled) RefineLandmarks(left, right, &result);
+        std::vector<double> disparities_px;
+        if (options_.refine.enabled || options_.window.enabled) {
+          RefineLandmarks(left, right, &result, &disparities_px);
+          for (size_t i = 0; i < local_map_.landmarks.size(); ++i) {
+            tracked.push_back({local_map_.landmarks[i].id, local_map_.last_px[i], disparities_px[i]});
+          }
+        }
       }
     }
     if (result.tracking_lost) {
       // Restart from a fresh local map at the last known pose; the run goes on.
       local_map_.Clear();
+      window_.Clear();
+      tracked.clear();
       need_keyframe = true;
     }
   }
+  const std::int64_t first_new_landmark_id = next_landmark_id_;
   if (need_keyframe) CreateKeyframe(frame_index, timestamp_ns, left, right, &result);
+  if (options_.window.enabled) AdjustWindow(frame_index, result.is_keyframe, tracked, first_new_landmark_id, &result);
   result.world_from_cam = world_from_cam_;
   result.num_landmarks = static_cast<int>(local_map_.landmarks.size());
   spare_ = std::move(previous_);

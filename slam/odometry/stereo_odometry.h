@@ -17,6 +17,7 @@
 #include "slam/geometry/stereo_rig.h"
 #include "slam/odometry/map.h"
 #include "slam/odometry/pose_ransac.h"
+#include "slam/odometry/window_bundle.h"
 
 namespace loopbench::odometry {
 
@@ -80,9 +81,12 @@ struct OdometryOptions {
   PoseRansacOptions pose;
   KeyframeOptions keyframe;
   LandmarkRefineOptions refine;
+  // When enabled it replaces refine's averaging: refine's stereo matches become the window's
+  // right-image observations.
+  WindowBundleOptions window;
 };
 // From a config with "features": {"harris", "stereo"} and "odometry": {"tracking", "pose",
-// "keyframe", "refine"} (the objects, not the whole config).
+// "keyframe", "refine", "window"} (the objects, not the whole config).
 OdometryOptions ReadOdometryOptions(const nlohmann::json& features, const nlohmann::json& odometry,
                                     const std::string& source);
 // {"features": {...}, "odometry": {...}}.
@@ -93,6 +97,7 @@ struct StageTimes {
   double stereo_s = 0;
   double tracking_s = 0;
   double pose_s = 0;
+  double window_s = 0;  // sliding-window bundle adjustment
   double total_s = 0;
 };
 
@@ -106,7 +111,8 @@ struct FrameResult {
   int num_inliers = 0;         // RANSAC inliers among them
   double spread = 0;           // SpatialSpread of the inliers
   int num_landmarks = 0;       // local map size after this frame
-  int num_refined = 0;         // landmarks whose point this frame's stereo refined
+  int num_refined = 0;         // landmarks this frame's stereo matched in the right image
+  bool window_optimized = false;  // the sliding-window bundle adjustment ran and was used
   StageTimes times;
 };
 
@@ -125,7 +131,11 @@ class StereoOdometry {
   // Loop closing and relocalization move the current pose and the local map's landmarks (with
   // their keyframes); tracking continues from there at the next frame.
   LocalMap& mutable_local_map() { return local_map_; }
-  void SetPose(const geometry::Rigid3d& world_from_cam) { world_from_cam_ = world_from_cam; }
+  // The window of the bundle adjustment is forgotten: its poses no longer fit the moved map.
+  void SetPose(const geometry::Rigid3d& world_from_cam) {
+    world_from_cam_ = world_from_cam;
+    window_.Clear();
+  }
   const geometry::Rigid3d& pose() const { return world_from_cam_; }
 
  private:
@@ -133,8 +143,15 @@ class StereoOdometry {
   void CreateKeyframe(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
                       FrameResult* result);
 
-  // Averages this frame's stereo triangulation into every local-map landmark (LandmarkRefineOptions).
-  void RefineLandmarks(const cv::Mat& left, const cv::Mat& right, FrameResult* result);
+  // Matches every local-map landmark into this frame's right image (started at the disparity its
+  // point predicts) and, without the window bundle adjustment, averages the triangulation into
+  // its point (LandmarkRefineOptions). `disparities_px`: per local-map landmark, NaN if unmatched.
+  void RefineLandmarks(const cv::Mat& left, const cv::Mat& right, FrameResult* result,
+                       std::vector<double>* disparities_px);
+
+  // Adds this frame to the bundle adjustment's window and refines the window.
+  void AdjustWindow(int frame_index, bool is_keyframe, const std::vector<WindowObservation>& tracked,
+                    std::int64_t first_new_landmark_id, FrameResult* result);
 
   geometry::StereoRig rig_;
   OdometryOptions options_;
@@ -145,6 +162,7 @@ class StereoOdometry {
   bool has_previous_ = false;
   LocalMap local_map_;
   GlobalMap global_map_;
+  WindowBundle window_;
   std::int64_t next_landmark_id_ = 0;
 };
 

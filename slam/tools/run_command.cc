@@ -122,6 +122,7 @@ int Run(const RunArgs& args) {
       totals.stereo_s += frame.times.stereo_s;
       totals.tracking_s += frame.times.tracking_s;
       totals.pose_s += frame.times.pose_s;
+      totals.window_s += frame.times.window_s;
       totals.total_s += frame.times.total_s;
       if (progress && (i % 10 == 0 || i + 1 == num_frames)) {
         const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
@@ -164,7 +165,7 @@ int Run(const RunArgs& args) {
     run["status"] = "ok";
     run["timings"] = {{"read_images", stage(read_s)}, {"harris", stage(totals.harris_s)},
                       {"stereo", stage(totals.stereo_s)}, {"tracking", stage(totals.tracking_s)},
-                      {"pose", stage(totals.pose_s)}, {"frontend_total", stage(totals.total_s)},
+                      {"pose", stage(totals.pose_s)}, {"window", stage(totals.window_s)}, {"frontend_total", stage(totals.total_s)},
                       {"vote", stage(loop_totals.vote_s)}, {"verify", stage(loop_totals.verify_s)},
                       {"closing", stage(loop_totals.closing_s)}, {"localize", stage(loop_totals.localize_s)},
                       {"mean_ms_per_verification", verifications ? 1e3 * loop_totals.verify_s / verifications : 0.0},

@@ -122,6 +122,23 @@ TEST(LoopCloser, MoveLandmarkKeepsTheRefinementSumsInStep) {
   EXPECT_LT((landmark.weighted_sum_in_world - (0.25 * (move * a) + 0.75 * (move * b))).norm(), 1e-12);
 }
 
+TEST(LoopCloser, MoveLandmarkMovesTheWindowPrior) {
+  odometry::Landmark landmark;
+  const Eigen::Vector3d mean(1, 2, 3);
+  Eigen::Matrix3d information;
+  information << 4, 1, 0, 1, 3, 0.5, 0, 0.5, 9;  // anisotropic, as a stereo prior is
+  landmark.prior_information = information;
+  landmark.prior_information_vector = information * mean;
+  const geometry::Rigid3d move(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 0.3, 0).normalized())),
+                               Eigen::Vector3d(-0.4, 0.2, 1));
+  MoveLandmark(move, &landmark);
+  // The moved prior is centred on the moved mean, and its shape turns with the rotation.
+  const Eigen::Vector3d moved_mean = landmark.prior_information.ldlt().solve(landmark.prior_information_vector);
+  EXPECT_LT((moved_mean - move * mean).norm(), 1e-12);
+  const Eigen::Matrix3d r = move.RotationMatrix();
+  EXPECT_LT((landmark.prior_information - r * information * r.transpose()).norm(), 1e-12);
+}
+
 TEST(LoopCloser, MoveSegmentMovesOnlyTheLostSegment) {
   const auto ring = testing::TrueRing(6);
   odometry::GlobalMap map = RingMap(ring);  // keyframes 0..5, two landmarks each
