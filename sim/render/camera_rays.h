@@ -6,6 +6,10 @@
 
 #include <limits>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "slam/geometry/pinhole_camera.h"
 #include "slam/geometry/rigid3.h"
 
@@ -45,6 +49,37 @@ class CameraRays {
   // `valid` is Embree's lane mask: -1 for pixels inside the image, 0 outside.
   void FillPacket(int x0, int y0, float dx, float dy, RTCRayHit16* packet, int* valid) const {
     RTCRay16& ray = packet->ray;
+#if defined(__AVX512F__)
+    // All sixteen lanes at once: the same operations as Direction(), so the same bits.
+    const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m512i x = _mm512_add_epi32(_mm512_set1_epi32(x0), _mm512_and_si512(lane, _mm512_set1_epi32(kPacketSide - 1)));
+    const __m512i y = _mm512_add_epi32(_mm512_set1_epi32(y0), _mm512_srli_epi32(lane, 2));
+    const __mmask16 inside = _mm512_cmplt_epi32_mask(x, _mm512_set1_epi32(width_)) &
+                             _mm512_cmplt_epi32_mask(y, _mm512_set1_epi32(height_));
+    _mm512_storeu_si512(valid, _mm512_maskz_mov_epi32(inside, _mm512_set1_epi32(-1)));
+    const __m512 a = _mm512_mul_ps(
+        _mm512_sub_ps(_mm512_add_ps(_mm512_cvtepi32_ps(x), _mm512_set1_ps(dx)), _mm512_set1_ps(cx_)), _mm512_set1_ps(inv_fx_));
+    const __m512 b = _mm512_mul_ps(
+        _mm512_sub_ps(_mm512_add_ps(_mm512_cvtepi32_ps(y), _mm512_set1_ps(dy)), _mm512_set1_ps(cy_)), _mm512_set1_ps(inv_fy_));
+    float* directions[3] = {ray.dir_x, ray.dir_y, ray.dir_z};
+    for (int r = 0; r < 3; ++r) {
+      const __m512 d = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(_mm512_set1_ps(world_from_cam_[r][0]), a),
+                                                   _mm512_mul_ps(_mm512_set1_ps(world_from_cam_[r][1]), b)),
+                                     _mm512_set1_ps(world_from_cam_[r][2]));
+      _mm512_store_ps(directions[r], d);
+    }
+    _mm512_store_ps(ray.org_x, _mm512_set1_ps(origin_[0]));
+    _mm512_store_ps(ray.org_y, _mm512_set1_ps(origin_[1]));
+    _mm512_store_ps(ray.org_z, _mm512_set1_ps(origin_[2]));
+    _mm512_store_ps(ray.tnear, _mm512_setzero_ps());
+    _mm512_store_ps(ray.tfar, _mm512_set1_ps(std::numeric_limits<float>::infinity()));
+    _mm512_store_ps(ray.time, _mm512_setzero_ps());
+    _mm512_store_si512(ray.mask, _mm512_set1_epi32(-1));
+    _mm512_store_si512(ray.id, lane);
+    _mm512_store_si512(ray.flags, _mm512_setzero_si512());
+    _mm512_store_si512(packet->hit.geomID, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
+    _mm512_store_si512(packet->hit.instID[0], _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
+#else
     for (int i = 0; i < kPacketSize; ++i) {
       const int x = x0 + i % kPacketSide;
       const int y = y0 + i / kPacketSide;
@@ -66,6 +101,7 @@ class CameraRays {
       packet->hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       packet->hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
+#endif
   }
 
   void FillRay(int x, int y, RTCRayHit* ray_hit) const {

@@ -18,6 +18,10 @@
 #if defined(__AVX2__)
 #include <immintrin.h>
 #endif
+// The 16-lane shading (one zmm register per Embree packet) in AVX-512 builds.
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+#define LOOPBENCH_SIM_AVX512 1
+#endif
 
 #include "sim/render/camera_rays.h"
 #include "sim/render/embree_scene.h"
@@ -78,7 +82,7 @@ inline void SqrtPacket(float* values) {
 #endif
 }
 
-#if defined(__AVX2__)
+#if defined(__AVX2__) && !defined(LOOPBENCH_SIM_AVX512)
 // FastLog2 on eight lanes: the same operations, so the same bits.
 inline __m256 FastLog2x8(__m256 x) {
   const __m256i bits = _mm256_castps_si256(x);
@@ -248,13 +252,198 @@ void ShadeBakedPacketAvx2(const Shader& shader, const RTCRayHit16& packet, const
 }
 #endif
 
+#if defined(LOOPBENCH_SIM_AVX512)
+// FastLog2 on sixteen lanes: the same operations, so the same bits.
+inline __m512 FastLog2x16(__m512 x) {
+  const __m512i bits = _mm512_castps_si512(x);
+  const __m512 exponent = _mm512_cvtepi32_ps(
+      _mm512_sub_epi32(_mm512_and_si512(_mm512_srli_epi32(bits, 23), _mm512_set1_epi32(0xFF)), _mm512_set1_epi32(127)));
+  const __m512 m = _mm512_castsi512_ps(
+      _mm512_or_si512(_mm512_and_si512(bits, _mm512_set1_epi32(0x007FFFFF)), _mm512_set1_epi32(0x3F800000)));
+  __m512 p = _mm512_sub_ps(_mm512_mul_ps(_mm512_set1_ps(0.15824871f), m), _mm512_set1_ps(1.05187502f));
+  p = _mm512_add_ps(_mm512_mul_ps(p, m), _mm512_set1_ps(3.04788107f));
+  p = _mm512_sub_ps(_mm512_mul_ps(p, m), _mm512_set1_ps(2.15425476f));
+  return _mm512_add_ps(exponent, p);
+}
+
+// Per-lane fields of a table of structs (`stride` floats apart) indexed by a key vector, as one
+// vector per field: one masked broadcast per distinct key among the lanes (a 4x4 block usually
+// lies on one to three triangles), which beats a gather per field.
+template <int kFields>
+struct DistinctGather {
+  __m512 field[kFields];
+  DistinctGather(const float* structs, int stride, const int* field_offsets, __m512i key, __mmask16 lanes, int first) {
+    int k = _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(static_cast<__mmask16>(1u << first), key));
+    const float* s = structs + static_cast<std::ptrdiff_t>(k) * stride;
+    for (int f = 0; f < kFields; ++f) field[f] = _mm512_set1_ps(s[field_offsets[f]]);
+    __mmask16 todo = lanes & _mm512_cmpneq_epi32_mask(key, _mm512_set1_epi32(k));
+    while (todo != 0) {
+      k = _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(todo, key));
+      const __mmask16 same = _mm512_mask_cmpeq_epi32_mask(todo, key, _mm512_set1_epi32(k));
+      todo &= static_cast<__mmask16>(~same);
+      s = structs + static_cast<std::ptrdiff_t>(k) * stride;
+      for (int f = 0; f < kFields; ++f) field[f] = _mm512_mask_mov_ps(field[f], same, _mm512_set1_ps(s[field_offsets[f]]));
+    }
+  }
+};
+
+// ShadeBakedPacketAvx2() on all sixteen lanes at once: lane by lane the same operations in
+// the same order (so the same bits as ShadePacket()), with the lightmap cells fetched once per
+// distinct cell among the lanes instead of once per lane.
+void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, const int* valid,
+                            float footprint_per_depth, float (*sum)[kPacketSize]) {
+  const RTCRay16& ray = packet.ray;
+  const RTCHit16& hit = packet.hit;
+  static_assert(sizeof(TriangleShading) == 10 * sizeof(float), "TriangleShading: 10 packed floats");
+  static_assert(sizeof(TriangleLightmap) % sizeof(float) == 0, "TriangleLightmap: whole floats");
+  constexpr int kMapStride = static_cast<int>(sizeof(TriangleLightmap) / sizeof(float));
+  static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+  static const int kMapFields[6] = {
+      static_cast<int>(offsetof(TriangleLightmap, nu) / sizeof(float)),
+      static_cast<int>(offsetof(TriangleLightmap, nv) / sizeof(float)),
+      static_cast<int>(offsetof(TriangleLightmap, max_i) / sizeof(float)),
+      static_cast<int>(offsetof(TriangleLightmap, max_j) / sizeof(float)),
+      static_cast<int>(offsetof(TriangleLightmap, front_index) / sizeof(float)),
+      static_cast<int>(offsetof(TriangleLightmap, back_index) / sizeof(float))};
+  const float* lightmap_floats = shader.lightmaps->texel_floats();
+  const LightmapTexel& ambient = shader.lightmaps->ambient();
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+
+  const __m512i geom16 = _mm512_load_si512(hit.geomID);
+  const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
+  const __mmask16 is_hit =
+      _mm512_mask_cmpneq_epi32_mask(lane_valid, geom16, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
+  const __mmask16 misses = lane_valid & static_cast<__mmask16>(~is_hit);
+  __m512 total[3];
+  for (int c = 0; c < 3; ++c) {
+    total[c] = _mm512_loadu_ps(sum[c]);
+    total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
+  }
+  __m512 result[3] = {zero, zero, zero};
+  const __m512i prim16 = _mm512_load_si512(hit.primID);
+  __mmask16 remaining = is_hit;
+  while (remaining != 0) {
+    const int first = __builtin_ctz(remaining);
+    const unsigned geom = hit.geomID[first];
+    const __mmask16 mine = _mm512_mask_cmpeq_epi32_mask(is_hit, geom16, _mm512_set1_epi32(static_cast<int>(geom)));
+    remaining &= static_cast<__mmask16>(~mine);
+    const MeshShading& mesh = shader.meshes[geom];
+    const Texture* texture = mesh.albedo;
+    if (texture == nullptr) continue;  // albedo 0: adds nothing
+    // Other lanes borrow lane `first`'s hit.
+    auto own = [&](const float* values) { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); };
+    const __m512i prim = _mm512_mask_mov_epi32(_mm512_set1_epi32(static_cast<int>(hit.primID[first])), mine, prim16);
+    const DistinctGather<10> tri(reinterpret_cast<const float*>(mesh.triangles), 10, kTriangleFields, prim, mine, first);
+    const __m512 u = own(hit.u), v = own(hit.v);
+    const __m512 dx = own(ray.dir_x), dy = own(ray.dir_y), dz = own(ray.dir_z), t = own(ray.tfar);
+    const __m512 nx = tri.field[0], ny = tri.field[1], nz = tri.field[2], texels_per_m = tri.field[3];
+    const __m512 tex_u =
+        _mm512_add_ps(_mm512_add_ps(tri.field[4], _mm512_mul_ps(u, tri.field[6])), _mm512_mul_ps(v, tri.field[8]));
+    const __m512 tex_v =
+        _mm512_add_ps(_mm512_add_ps(tri.field[5], _mm512_mul_ps(u, tri.field[7])), _mm512_mul_ps(v, tri.field[9]));
+    const __m512 dir_length = _mm512_sqrt_ps(
+        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
+    const __m512 n_dot_d =
+        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(nx, dx), _mm512_mul_ps(ny, dy)), _mm512_mul_ps(nz, dz));
+    const __mmask16 back = _mm512_cmp_ps_mask(n_dot_d, zero, _CMP_GT_OQ);
+    const __m512 cos_incidence = _mm512_div_ps(_mm512_abs_ps(n_dot_d), dir_length);
+    const __m512 texels =
+        _mm512_div_ps(_mm512_mul_ps(_mm512_mul_ps(t, _mm512_set1_ps(footprint_per_depth)), texels_per_m),
+                      _mm512_max_ps(cos_incidence, _mm512_set1_ps(kMinFootprintCos)));
+    __m512 lod = zero;
+    if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
+    __m512 albedo[3];
+    texture->Sample16(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2]);
+
+    // Lightmap: bilinear on the side the ray sees, ambient where that side has no grid.
+    const DistinctGather<6> map(reinterpret_cast<const float*>(shader.lightmaps->mesh(static_cast<int>(geom))),
+                                kMapStride, kMapFields, prim, mine, first);
+    const __m512i nu = _mm512_castps_si512(map.field[0]), nv = _mm512_castps_si512(map.field[1]);
+    const __m512i grid = _mm512_castps_si512(_mm512_mask_blend_ps(back, map.field[4], map.field[5]));
+    const __mmask16 with_grid = _mm512_mask_cmpgt_epi32_mask(mine, grid, _mm512_set1_epi32(-1));
+    const __m512 x = _mm512_mul_ps(_mm512_min_ps(_mm512_max_ps(u, zero), one), map.field[2]);
+    const __m512 y = _mm512_mul_ps(_mm512_min_ps(_mm512_max_ps(v, zero), one), map.field[3]);
+    const __m512i two = _mm512_set1_epi32(2);
+    const __m512i i = _mm512_min_epi32(_mm512_cvttps_epi32(x), _mm512_sub_epi32(nu, two));
+    const __m512i j = _mm512_min_epi32(_mm512_cvttps_epi32(y), _mm512_sub_epi32(nv, two));
+    const __m512 tx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(i)), ty = _mm512_sub_ps(y, _mm512_cvtepi32_ps(j));
+    const __m512i cell = _mm512_add_epi32(grid, _mm512_add_epi32(_mm512_mullo_epi32(j, nu), i));
+    // The four samples of each lane's cell, per channel: broadcast once per distinct cell.
+    __m512 corner[4][3];
+    for (int k = 0; k < 4; ++k) {
+      for (int c = 0; c < 3; ++c) corner[k][c] = _mm512_set1_ps((&ambient.r)[c]);
+    }
+    __mmask16 todo = with_grid;
+    while (todo != 0) {
+      // The first remaining lane's cell and row length, kept in registers (compress, not a
+      // store and reload, which stalls on store forwarding).
+      const int first_cell = _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(todo, cell));
+      const int first_row = _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(todo, nu));
+      const __mmask16 same = _mm512_mask_cmpeq_epi32_mask(todo, cell, _mm512_set1_epi32(first_cell));
+      todo &= static_cast<__mmask16>(~same);
+      const float* row0 = lightmap_floats + 4 * static_cast<std::ptrdiff_t>(first_cell);
+      const float* row1 = row0 + 4 * static_cast<std::ptrdiff_t>(first_row);
+      const float* samples[4] = {row0, row0 + 4, row1, row1 + 4};
+      for (int k = 0; k < 4; ++k) {
+        for (int c = 0; c < 3; ++c) corner[k][c] = _mm512_mask_mov_ps(corner[k][c], same, _mm512_set1_ps(samples[k][c]));
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      const __m512 top = _mm512_add_ps(corner[0][c], _mm512_mul_ps(_mm512_sub_ps(corner[1][c], corner[0][c]), tx));
+      const __m512 bottom = _mm512_add_ps(corner[2][c], _mm512_mul_ps(_mm512_sub_ps(corner[3][c], corner[2][c]), tx));
+      __m512 e = _mm512_add_ps(top, _mm512_mul_ps(_mm512_sub_ps(bottom, top), ty));
+      e = _mm512_mask_blend_ps(with_grid, _mm512_set1_ps((&ambient.r)[c]), e);
+      result[c] = _mm512_mask_mul_ps(result[c], mine, albedo[c], e);
+    }
+  }
+  // Lanes without a textured hit add +0, which leaves the sum's bits unchanged.
+  for (int c = 0; c < 3; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(total[c], result[c]));
+}
+
+// The 4x4 block's radiance (sum times inv_count) and depth into the image rows: per row four
+// pixels of interleaved R, G, B (12 floats) in one masked store, and four depths.
+void StoreBlock(const float (*sum)[kPacketSize], const float* depth, const int* valid, float inv_count, int bx,
+                int by, RenderedView* view, bool with_depth) {
+  const __m512 scale = _mm512_set1_ps(inv_count);
+  const __m512 r = _mm512_mul_ps(_mm512_loadu_ps(sum[0]), scale);
+  const __m512 g = _mm512_mul_ps(_mm512_loadu_ps(sum[1]), scale);
+  const __m512 b = _mm512_mul_ps(_mm512_loadu_ps(sum[2]), scale);
+  const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
+  for (int row = 0; row < kPacketSide; ++row) {
+    const int y = by + row;
+    const unsigned row_valid = (lane_valid >> (kPacketSide * row)) & 0xFu;
+    if (row_valid == 0) continue;
+    // Element 3k + c of the row is channel c of pixel k: from r and g first (index < 16: r,
+    // else g), then b (index >= 16) merged in.
+    const int p = kPacketSide * row;
+    const __m512i rg = _mm512_setr_epi32(p, p + 16, 0, p + 1, p + 17, 0, p + 2, p + 18, 0, p + 3, p + 19, 0, 0, 0, 0, 0);
+    const __m512i with_b =
+        _mm512_setr_epi32(0, 1, p + 16, 3, 4, p + 17, 6, 7, p + 18, 9, 10, p + 19, 12, 13, 14, 15);
+    const __m512 pixels = _mm512_permutex2var_ps(_mm512_permutex2var_ps(r, rg, g), with_b, b);
+    __mmask16 store = 0;
+    for (int k = 0; k < kPacketSide; ++k) {
+      if ((row_valid >> k) & 1u) store |= static_cast<__mmask16>(0x7u << (3 * k));
+    }
+    _mm512_mask_storeu_ps(view->radiance.ptr<float>(y) + 3 * bx, store, pixels);
+    if (with_depth) {
+      _mm_mask_storeu_ps(view->depth_m.ptr<float>(y) + bx, static_cast<__mmask8>(row_valid), _mm_loadu_ps(depth + p));
+    }
+  }
+}
+#endif
+
 // Adds the radiance of the 16 rays of `packet` (after rtcIntersect16) to `sum`.
 // `footprint_per_depth` is the width of one sample on a fronto-parallel surface at 1 m depth.
 // Laid out as structure-of-arrays over the 16 lanes with branch-free arithmetic, so that the
 // compiler vectorises everything but the per-lane table lookups and texture fetches.
 void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* valid, float footprint_per_depth,
                  float (*sum)[kPacketSize]) {
-#if defined(__AVX2__)
+#if defined(LOOPBENCH_SIM_AVX512)
+  if (shader.lightmaps != nullptr) {
+    ShadeBakedPacketAvx512(shader, packet, valid, footprint_per_depth, sum);
+    return;
+  }
+#elif defined(__AVX2__)
   if (shader.lightmaps != nullptr) {
     ShadeBakedPacketAvx2(shader, packet, valid, footprint_per_depth, sum);
     return;
@@ -557,8 +746,8 @@ void StereoRenderer::Render(const std::vector<geometry::Rigid3d>& world_from_cam
     alignas(64) int valid[kPacketSize];
     for (int by = ty0; by < y_end; by += kPacketSide) {
       for (int bx = tx0; bx < x_end; bx += kPacketSide) {
-        alignas(32) float sum[3][kPacketSize] = {};  // per channel, per lane
-        float depth[kPacketSize];
+        alignas(64) float sum[3][kPacketSize] = {};  // per channel, per lane
+        alignas(64) float depth[kPacketSize];
         if (with_depth && !centre_is_a_sample) {
           cameras[0].FillPacket(bx, by, 0, 0, &packet, valid);
           rtcIntersect16(valid, shader.scene, &context, &packet);
@@ -576,6 +765,9 @@ void StereoRenderer::Render(const std::vector<geometry::Rigid3d>& world_from_cam
             }
           }
         }
+#if defined(LOOPBENCH_SIM_AVX512)
+        StoreBlock(sum, depth, valid, inv_count, bx, by, &view, with_depth);
+#else
         for (int i = 0; i < kPacketSize; ++i) {
           if (valid[i] == 0) continue;
           const int x = bx + i % kPacketSide;
@@ -584,6 +776,7 @@ void StereoRenderer::Render(const std::vector<geometry::Rigid3d>& world_from_cam
           for (int c = 0; c < 3; ++c) out[c] = sum[c][i] * inv_count;
           if (with_depth) view.depth_m.ptr<float>(y)[x] = depth[i];
         }
+#endif
       }
     }
   };

@@ -93,6 +93,19 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
     }
     levels_.push_back(level);
   };
+  auto fill_table = [this] {
+    table_.complete = levels_.size() <= kMaxTableLevels && texels_.size() - base_ <= 0x7FFFFFFFu;
+    if (!table_.complete) return;
+    for (std::size_t k = 0; k < levels_.size(); ++k) {
+      const Level& level = levels_[k];
+      table_.width_f[k] = level.width_f;
+      table_.height_f[k] = level.height_f;
+      table_.mask_x[k] = static_cast<std::int32_t>(level.mask_x);
+      table_.mask_y[k] = static_cast<std::int32_t>(level.mask_y);
+      table_.width_shift[k] = level.width_shift;
+      table_.offset[k] = static_cast<std::int32_t>(level.offset);
+    }
+  };
   // 2^30 / the largest level side: u * width stays within int on every level (see Reduce).
   max_repeats_ = 1073741824.0f / static_cast<float>(std::max(width, height));
   append_level(width, height, fine);
@@ -121,6 +134,7 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
     width = coarse_width;
     height = coarse_height;
   }
+  fill_table();
 }
 
 bool Texture::HasSample8() {
@@ -131,8 +145,25 @@ bool Texture::HasSample8() {
 #endif
 }
 
+bool Texture::HasSample16() {
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  return true;
+#else
+  return false;
+#endif
+}
+
 void Texture::SampleMany(const float* u, const float* v, const float* lod, int n, float* r, float* g, float* b) const {
   int k = 0;
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  for (; k + 16 <= n; k += 16) {
+    __m512 r16, g16, b16;
+    Sample16(_mm512_loadu_ps(u + k), _mm512_loadu_ps(v + k), _mm512_loadu_ps(lod + k), &r16, &g16, &b16);
+    _mm512_storeu_ps(r + k, r16);
+    _mm512_storeu_ps(g + k, g16);
+    _mm512_storeu_ps(b + k, b16);
+  }
+#endif
 #if defined(__AVX2__)
   for (; k + 8 <= n; k += 8) {
     __m256 r8, g8, b8;

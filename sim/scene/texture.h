@@ -135,6 +135,45 @@ class Texture {
   }
 #endif
 
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  // Sample() at sixteen points given as vectors, each on its own mip levels: exactly the bits
+  // of Sample() in every lane (the same operations in the same order; the rare lane that needs
+  // Reduce() or is not finite goes through Sample() itself). Only in AVX-512 builds (the
+  // renderer's 16-lane shading of a whole Embree packet).
+  void Sample16(__m512 u, __m512 v, __m512 lod, __m512* r, __m512* g, __m512* b) const {
+    const __m512 limit = _mm512_set1_ps(max_repeats_);
+    // Within max_repeats_ also means finite (NaN and inf fail the ordered comparison).
+    const __mmask16 inside = _mm512_cmp_ps_mask(_mm512_abs_ps(u), limit, _CMP_LT_OQ) &
+                             _mm512_cmp_ps_mask(_mm512_abs_ps(v), limit, _CMP_LT_OQ);
+    if (inside != 0xFFFF || !table_.complete) {
+      Sample16Slow(u, v, lod, r, g, b);
+      return;
+    }
+    const int last = static_cast<int>(levels_.size()) - 1;
+    // Per lane as in Sample(): level 0 alone (lod <= 0 or NaN), the last alone, or floor(lod)
+    // and the next one blended by the fraction.
+    const __mmask16 positive = _mm512_cmp_ps_mask(lod, _mm512_setzero_ps(), _CMP_GT_OQ);
+    const __mmask16 at_last = _mm512_cmp_ps_mask(lod, _mm512_set1_ps(static_cast<float>(last)), _CMP_GE_OQ);
+    const __mmask16 blended = positive & static_cast<__mmask16>(~at_last);
+    const __m512i last_i = _mm512_set1_epi32(last);
+    __m512i fine = _mm512_maskz_mov_epi32(positive, last_i);  // 0 or last where not blended
+    fine = _mm512_mask_cvttps_epi32(fine, blended, lod);       // lod > 0: truncation is floor
+    const __m512 t = _mm512_sub_ps(lod, _mm512_cvtepi32_ps(fine));
+    const Vec16x3 a = SampleLevel16(fine, u, v);
+    if (blended == 0) {
+      *r = a.c[0];
+      *g = a.c[1];
+      *b = a.c[2];
+      return;
+    }
+    const __m512i coarse = _mm512_min_epi32(_mm512_add_epi32(fine, _mm512_set1_epi32(1)), last_i);
+    const Vec16x3 c = SampleLevel16(coarse, u, v);
+    *r = _mm512_mask_blend_ps(blended, a.c[0], Lerp16(a.c[0], c.c[0], t));
+    *g = _mm512_mask_blend_ps(blended, a.c[1], Lerp16(a.c[1], c.c[1], t));
+    *b = _mm512_mask_blend_ps(blended, a.c[2], Lerp16(a.c[2], c.c[2], t));
+  }
+#endif
+
   // Starts loading the texels Sample(u, v, lod) will read (both levels) without waiting for
   // them: a caller that prefetches a whole packet first keeps many cache misses in flight
   // instead of one after the other. No effect on results.
@@ -147,12 +186,15 @@ class Texture {
     if (level < last && lod > 0) PrefetchLevel(levels_[level + 1], u, v);
   }
 
-  // Sample() at n points into r, g, b (n each) through the widest SIMD path of this build
-  // (Sample8() in AVX2 builds, Sample4() otherwise, one at a time for the rest), so that tests
-  // compiled without AVX2 can check that path against Sample() bit for bit.
+  // Sample() at n points into r, g, b (n each) through the widest SIMD paths of this build
+  // (Sample16() in AVX-512 builds, then Sample8() in AVX2 builds, Sample4(), one at a time for
+  // the rest), so that tests compiled without them can check those paths against Sample() bit
+  // for bit.
   void SampleMany(const float* u, const float* v, const float* lod, int n, float* r, float* g, float* b) const;
   // True if this build has Sample8() (the sim targets were compiled with AVX2).
   static bool HasSample8();
+  // True if this build has Sample16() (the sim targets were compiled with AVX-512).
+  static bool HasSample16();
 
   // The decoded texel (x, y) of mip level `level` (for tests and statistics).
   Rgb Texel(int level, int x, int y) const;
@@ -370,6 +412,73 @@ class Texture {
   }
 #endif
 
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  struct Vec16x3 {
+    __m512 c[3];  // r, g, b of sixteen points
+  };
+  static __m512 Lerp16(__m512 a, __m512 b, __m512 t) { return _mm512_add_ps(a, _mm512_mul_ps(_mm512_sub_ps(b, a), t)); }
+  // Sixteen texels by index (one gather), decoded channel by channel like DecodeTexel().
+  static Vec16x3 Fetch16(const std::uint32_t* texels, __m512i index) {
+    const __m512i t = _mm512_i32gather_epi32(index, texels, 4);
+    const __m512i byte = _mm512_set1_epi32(0xFF);
+    const __m512 scale = _mm512_set1_ps(kDecodeScale);
+    Vec16x3 out;
+    for (int c = 0; c < 3; ++c) {
+      const __m512 q = _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32(t, 8 * c), byte));
+      out.c[c] = _mm512_mul_ps(_mm512_mul_ps(q, q), scale);
+    }
+    return out;
+  }
+  // SampleLevel() with each lane on its own level (index into levels_, at most kMaxTableLevels).
+  Vec16x3 SampleLevel16(__m512i level, __m512 u, __m512 v) const {
+    const __m512 half = _mm512_set1_ps(0.5f);
+    const __m512 width_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.width_f));
+    const __m512 height_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.height_f));
+    const __m512i mask_x = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_x));
+    const __m512i mask_y = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_y));
+    const __m512i shift = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.width_shift));
+    const __m512i offset = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.offset));
+    const __m512 x = _mm512_sub_ps(_mm512_mul_ps(u, width_f), half);
+    const __m512 y = _mm512_sub_ps(_mm512_mul_ps(v, height_f), half);
+    const __m512 fx = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);  // exact: = FloorToInt
+    const __m512 fy = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m512i ix = _mm512_cvttps_epi32(fx), iy = _mm512_cvttps_epi32(fy);
+    const __m512 tx = _mm512_sub_ps(x, fx), ty = _mm512_sub_ps(y, fy);
+    const __m512i one = _mm512_set1_epi32(1);
+    const __m512i x0 = _mm512_and_si512(ix, mask_x), y0 = _mm512_and_si512(iy, mask_y);
+    const __m512i x1 = _mm512_and_si512(_mm512_add_epi32(x0, one), mask_x);
+    const __m512i y1 = _mm512_and_si512(_mm512_add_epi32(y0, one), mask_y);
+    const __m512i row0 = _mm512_add_epi32(offset, _mm512_sllv_epi32(y0, shift));
+    const __m512i row1 = _mm512_add_epi32(offset, _mm512_sllv_epi32(y1, shift));
+    const std::uint32_t* texels = texels_.data() + base_;
+    const Vec16x3 a = Fetch16(texels, _mm512_add_epi32(row0, x0)), b = Fetch16(texels, _mm512_add_epi32(row0, x1));
+    const Vec16x3 c = Fetch16(texels, _mm512_add_epi32(row1, x0)), d = Fetch16(texels, _mm512_add_epi32(row1, x1));
+    Vec16x3 out;
+    for (int k = 0; k < 3; ++k) {
+      const __m512 top = Lerp16(a.c[k], b.c[k], tx);
+      const __m512 bottom = Lerp16(c.c[k], d.c[k], tx);
+      out.c[k] = Lerp16(top, bottom, ty);
+    }
+    return out;
+  }
+  // Sample16() through Sample(), lane by lane (rare: see Sample16()).
+  void Sample16Slow(__m512 u, __m512 v, __m512 lod, __m512* r, __m512* g, __m512* b) const {
+    alignas(64) float uu[16], vv[16], ll[16], rr[16], gg[16], bb[16];
+    _mm512_store_ps(uu, u);
+    _mm512_store_ps(vv, v);
+    _mm512_store_ps(ll, lod);
+    for (int k = 0; k < 16; ++k) {
+      const Rgb texel = Sample(uu[k], vv[k], ll[k]);
+      rr[k] = texel.r;
+      gg[k] = texel.g;
+      bb[k] = texel.b;
+    }
+    *r = _mm512_load_ps(rr);
+    *g = _mm512_load_ps(gg);
+    *b = _mm512_load_ps(bb);
+  }
+#endif
+
   // floor for |x| < 2^31 in three instructions (std::floor without SSE4.1 takes more).
   static int FloorToInt(float x) {
     const int truncated = static_cast<int>(x);
@@ -383,6 +492,18 @@ class Texture {
     if (!(std::abs(*u) < max_repeats_)) *u -= std::floor(*u);
     if (!(std::abs(*v) < max_repeats_)) *v -= std::floor(*v);
   }
+
+  // The first kMaxTableLevels levels' parameters as arrays (for one-instruction per-lane
+  // lookups in Sample16()); the same in every build, so the class layout does not depend on
+  // the compile flags.
+  static constexpr std::size_t kMaxTableLevels = 16;
+  struct alignas(64) LevelTable {
+    float width_f[kMaxTableLevels] = {}, height_f[kMaxTableLevels] = {};
+    std::int32_t mask_x[kMaxTableLevels] = {}, mask_y[kMaxTableLevels] = {};
+    std::int32_t width_shift[kMaxTableLevels] = {}, offset[kMaxTableLevels] = {};
+    bool complete = false;  // every level is in the table and its offsets fit int32
+  };
+  LevelTable table_;
 
   int width_px_ = 0, height_px_ = 0;
   std::vector<Level> levels_;

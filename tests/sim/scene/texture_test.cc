@@ -232,6 +232,31 @@ TEST(Texture, EightAtOnceGivesTheBitsOfOneAtATime) {
   }
 }
 
+// Groups of sixteen through SampleMany (Sample16 in AVX-512 builds) with every lane on its own
+// mip level, on a non-square texture (levels of different aspect, down to 1x1).
+TEST(Texture, SixteenAtOnceWithMixedLevelsGivesTheBitsOfOneAtATime) {
+  const int width = 128, height = 8;
+  std::vector<Rgb> texels;
+  for (int i = 0; i < width * height; ++i) texels.push_back({Hash01(5 * i + 1), Hash01(5 * i + 2), Hash01(5 * i + 3)});
+  const Texture texture(width, height, texels);
+  ASSERT_EQ(texture.num_levels(), 8);
+  constexpr int kPoints = 16 * 500;
+  std::vector<float> u(kPoints), v(kPoints), lod(kPoints), r(kPoints), g(kPoints), b(kPoints);
+  for (int at = 0; at < kPoints; ++at) {
+    u[at] = 6.0f * Hash01(110000 + at) - 3.0f;
+    v[at] = 6.0f * Hash01(120000 + at) - 3.0f;
+    lod[at] = 10.0f * Hash01(130000 + at) - 1.0f;  // some <= 0, some past the last level
+    if (at % 97 == 5) lod[at] = static_cast<float>(at % 8);  // exactly on a level
+  }
+  texture.SampleMany(u.data(), v.data(), lod.data(), kPoints, r.data(), g.data(), b.data());
+  for (int at = 0; at < kPoints; ++at) {
+    const Rgb one = texture.Sample(u[at], v[at], lod[at]);
+    ASSERT_EQ(r[at], one.r) << "point " << at << " (AVX-512 build: " << Texture::HasSample16() << ")";
+    ASSERT_EQ(g[at], one.g) << "point " << at;
+    ASSERT_EQ(b[at], one.b) << "point " << at;
+  }
+}
+
 TEST(Texture, WrapsManyRepeatsAndNegativeCoordinates) {
   const int size = 8;
   std::vector<Rgb> texels;
