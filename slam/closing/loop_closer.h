@@ -42,9 +42,8 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited_keyframe, const 
 // keyframe's camera frame. Use it on the local map's landmarks too. Returns how many moved.
 int CorrectLandmarks(const ClosingResult& closing, std::vector<odometry::Landmark>* landmarks);
 
-// Moves a landmark by a rigid transform: its point and its refinement sums (odometry/map.h), so
-// that later stereo observations average in the new frame.
-void MoveLandmark(const geometry::Rigid3d& after_from_before, odometry::Landmark* landmark);
+// MoveLandmark lives with the landmark (slam/odometry/map.h); closing is its main user.
+using odometry::MoveLandmark;
 
 // Relocalization after a tracking loss: the keyframes from `first_keyframe` on (the lost segment,
 // estimated in a frame of its own) and their landmarks are moved by `world_from_segment`, and so

@@ -29,6 +29,18 @@ void LocalMap::Keep(const std::vector<unsigned char>& keep) {
   last_px.resize(out);
 }
 
+void MoveLandmark(const geometry::Rigid3d& after_from_before, Landmark* landmark) {
+  landmark->point_in_world = after_from_before * landmark->point_in_world;
+  // The sum of w_i p_i moves as R sum + (sum of w_i) t.
+  landmark->weighted_sum_in_world = after_from_before.rotation * landmark->weighted_sum_in_world +
+                                    landmark->sum_weight * after_from_before.translation;
+  // The window prior (H, b = H mean) moves as H' = R H R^T, b' = R b + H' t.
+  const Eigen::Matrix3d rotation = after_from_before.RotationMatrix();
+  landmark->prior_information = rotation * landmark->prior_information * rotation.transpose();
+  landmark->prior_information_vector =
+      rotation * landmark->prior_information_vector + landmark->prior_information * after_from_before.translation;
+}
+
 double SpatialSpread(const std::vector<cv::Point2f>& points, cv::Size image_size) {
   if (points.size() < 2) return 0;
   double mx = 0, my = 0;

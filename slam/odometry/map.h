@@ -71,6 +71,11 @@ struct LocalMap {
   void Keep(const std::vector<unsigned char>& keep);
 };
 
+// Moves a landmark by a rigid motion of the world: its point, the refinement sums and the window
+// prior, so that later observations keep averaging in the moved frame (loop closing,
+// relocalization, drift injection).
+void MoveLandmark(const geometry::Rigid3d& after_from_before, Landmark* landmark);
+
 // RMS distance of the points from their centroid divided by the image diagonal: 0 for one
 // clump, about 0.29 for points spread uniformly over the image (seed 000's "variance of tracked
 // features ... to ensure the large field of view").

@@ -115,6 +115,7 @@ OdometryOptions ReadOdometryOptions(const nlohmann::json& features, const nlohma
     options.keyframe = ReadKeyframeOptions(fields.Child("keyframe"), source);
     options.refine = ReadLandmarkRefineOptions(fields.Child("refine"), source);
     options.window = ReadWindowBundleOptions(fields.Child("window"), source);
+    options.drift = ReadDriftInjectionOptions(fields.Child("drift"), source);
     fields.Finish();
   }
   return options;
@@ -124,7 +125,7 @@ nlohmann::json ToJson(const OdometryOptions& o) {
   return {{"features", {{"harris", features::ToJson(o.harris)}, {"stereo", features::ToJson(o.stereo)}}},
           {"odometry",
            {{"tracking", features::ToJson(o.tracking)}, {"pose", ToJson(o.pose)}, {"keyframe", ToJson(o.keyframe)},
-            {"refine", ToJson(o.refine)}, {"window", ToJson(o.window)}}}};
+            {"refine", ToJson(o.refine)}, {"window", ToJson(o.window)}, {"drift", ToJson(o.drift)}}}};
 }
 
 StereoOdometry::StereoOdometry(const geometry::StereoRig& rig, const OdometryOptions& options,
@@ -137,6 +138,7 @@ StereoOdometry::StereoOdometry(const geometry::StereoRig& rig, const OdometryOpt
   options_.keyframe.Check();
   options_.refine.Check();
   options_.window.Check();
+  options_.drift.Check();
 }
 
 void StereoOdometry::RefineLandmarks(const cv::Mat& left, const cv::Mat& right, FrameResult* result,
@@ -286,7 +288,7 @@ FrameResult StereoOdometry::ProcessFrame(int frame_index, std::int64_t timestamp
         points.emplace_back(p.x(), p.y(), p.z());
         pixels.emplace_back(local_map_.last_px[i].x, local_map_.last_px[i].y);
       }
-      const PoseRansacResult pose = EstimatePoseRansac(points, pixels, rig_.camera, options_.pose,
+      PoseRansacResult pose = EstimatePoseRansac(points, pixels, rig_.camera, options_.pose,
                                                        static_cast<std::uint64_t>(frame_index));
       result.times.pose_s += SecondsSince(start);
       result.num_inliers = pose.num_inliers;
@@ -294,7 +296,20 @@ FrameResult StereoOdometry::ProcessFrame(int frame_index, std::int64_t timestamp
         result.tracking_lost = true;
         result.message = pose.message;
       } else {
+        const Eigen::Vector3d previous_centre = world_from_cam_.translation;
         world_from_cam_ = pose.cam_from_world.Inverse();
+        if (options_.drift.active()) {
+          // The pose and the local map turn together: the error is one the map agrees with.
+          const geometry::Rigid3d after_from_before =
+              DriftStep(options_.drift, world_from_cam_, (world_from_cam_.translation - previous_centre).norm());
+          world_from_cam_ = after_from_before * world_from_cam_;
+          pose.cam_from_world = world_from_cam_.Inverse();
+          for (Landmark& landmark : local_map_.landmarks) {
+            MoveLandmark(after_from_before, &landmark);
+            global_map_.UpdatePoint(landmark.id, landmark.point_in_world);
+          }
+          window_.Clear();
+        }
         std::vector<unsigned char> keep = pose.inliers;
         const double max_keep_sq = options_.keyframe.max_keep_reprojection_px * options_.keyframe.max_keep_reprojection_px;
         for (size_t i = 0; i < keep.size(); ++i) {

@@ -15,6 +15,7 @@
 #include "slam/features/klt_tracker.h"
 #include "slam/features/stereo_matcher.h"
 #include "slam/geometry/stereo_rig.h"
+#include "slam/odometry/drift_injection.h"
 #include "slam/odometry/map.h"
 #include "slam/odometry/pose_ransac.h"
 #include "slam/odometry/window_bundle.h"
@@ -84,9 +85,11 @@ struct OdometryOptions {
   // When enabled it replaces refine's averaging: refine's stereo matches become the window's
   // right-image observations.
   WindowBundleOptions window;
+  // Experiments only: drift added on purpose (off by default).
+  DriftInjectionOptions drift;
 };
 // From a config with "features": {"harris", "stereo"} and "odometry": {"tracking", "pose",
-// "keyframe", "refine", "window"} (the objects, not the whole config).
+// "keyframe", "refine", "window", "drift"} (the objects, not the whole config).
 OdometryOptions ReadOdometryOptions(const nlohmann::json& features, const nlohmann::json& odometry,
                                     const std::string& source);
 // {"features": {...}, "odometry": {...}}.

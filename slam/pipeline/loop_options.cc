@@ -27,6 +27,12 @@ void LoopOptions::Check() const {
   if (!(min_closing_m >= 0)) fail("min_closing_m", "a distance >= 0");
   if (!(min_closing_deg >= 0)) fail("min_closing_deg", "an angle >= 0");
   if (relocalize_every_frames < 0) fail("relocalize_every_frames", "0 (never) or more");
+  if (appearance_enabled && appearance_vocabulary.empty()) {
+    fail("appearance_vocabulary", "a vocabulary file when appearance_enabled is true (or run --vocab FILE)");
+  }
+  if (!(appearance_loop_sigma_m > 0)) fail("appearance_loop_sigma_m", "a standard deviation > 0");
+  if (!(appearance_loop_sigma_deg > 0)) fail("appearance_loop_sigma_deg", "a standard deviation > 0");
+  appearance.Check();
   voting.Check();
   verify.Check();
   corner.Check();
@@ -53,6 +59,11 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("min_closing_m", &options.min_closing_m);
   fields.Read("min_closing_deg", &options.min_closing_deg);
   fields.Read("relocalize_every_frames", &options.relocalize_every_frames);
+  fields.Read("appearance_enabled", &options.appearance_enabled);
+  fields.Read("appearance_vocabulary", &options.appearance_vocabulary);
+  fields.Read("appearance_loop_sigma_m", &options.appearance_loop_sigma_m);
+  fields.Read("appearance_loop_sigma_deg", &options.appearance_loop_sigma_deg);
+  options.appearance = loop::ReadSequenceDetectorOptions(fields.Child("appearance"), source);
   options.voting = loop::ReadVoteOptions(fields.Child("vote"), source);
   options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source);
   options.corner = loop::ReadCornerMatcherOptions(fields.Child("corner"), source);
@@ -79,6 +90,11 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"min_closing_m", o.min_closing_m},
           {"min_closing_deg", o.min_closing_deg},
           {"relocalize_every_frames", o.relocalize_every_frames},
+          {"appearance_enabled", o.appearance_enabled},
+          {"appearance_vocabulary", o.appearance_vocabulary},
+          {"appearance_loop_sigma_m", o.appearance_loop_sigma_m},
+          {"appearance_loop_sigma_deg", o.appearance_loop_sigma_deg},
+          {"appearance", loop::ToJson(o.appearance)},
           {"vote", loop::ToJson(o.voting)},
           {"verify", loop::ToJson(o.verify)},
           {"corner", loop::ToJson(o.corner)},

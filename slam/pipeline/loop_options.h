@@ -10,6 +10,7 @@
 #include "slam/loop/keyframe_voting.h"
 #include "slam/loop/localizer.h"
 #include "slam/loop/loop_verifier.h"
+#include "slam/loop/sequence_detector.h"
 
 namespace loopbench::pipeline {
 
@@ -61,6 +62,20 @@ struct LoopOptions {
   // pose, and a relocalization without a prior would invite look-alike places (twin corridors).
   int relocalize_every_frames = 1;
 
+  // Seed 001's appearance detector at the end of the run (slam/pipeline/appearance_pass.h):
+  // sequences over the keyframes' left images, their loops verified by the 5-point + stereo
+  // geometry, then one pose graph over every keyframe with those loop edges. It needs no pose
+  // estimate, so it closes loops that voting cannot after a large drift. false = voting only.
+  bool appearance_enabled = false;
+  // Its vocabulary file (`loopbench-slam vocab train`; scenes/vocab/default.vocab ships);
+  // `run --vocab FILE` sets it. Required when appearance_enabled.
+  std::string appearance_vocabulary;
+  // Standard deviations of an appearance loop edge in that pose graph: the 5-point + stereo
+  // alignment is good to a few centimetres (its 3-D inlier gate is 3 cm + 3 % of the depth),
+  // far looser than a P3P loop against the map's own landmarks (closing.loop_sigma_*).
+  double appearance_loop_sigma_m = 0.02;
+  double appearance_loop_sigma_deg = 0.5;
+  loop::SequenceDetectorOptions appearance;  // "loop.appearance", as for `loopbench-slam appearance`
   loop::VoteOptions voting;             // "loop.vote"
   loop::VerifyOptions verify;           // "loop.verify"
   loop::CornerMatcherOptions corner;    // "loop.corner"

@@ -49,6 +49,14 @@ SlamSystem::SlamSystem(const geometry::StereoRig& rig, const SlamOptions& option
   options_.closing.Check();
 }
 
+AppearancePassResult SlamSystem::RunAppearancePass(const io::Dataset& dataset, const loop::Vocabulary& vocabulary) {
+  AppearancePassResult pass =
+      pipeline::RunAppearancePass(dataset, vocabulary, options_.loop, options_.closing, &odometry_.mutable_global_map());
+  candidates_.insert(candidates_.end(), pass.candidates.begin(), pass.candidates.end());
+  if (pass.closed) ++num_closings_;
+  return pass;
+}
+
 SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left,
                                          const cv::Mat& right) {
   SlamFrameResult result;

@@ -19,6 +19,8 @@
 #include "slam/loop/localizer.h"
 #include "slam/loop/loop_verifier.h"
 #include "slam/odometry/stereo_odometry.h"
+#include "slam/pipeline/appearance_pass.h"
+#include "slam/pipeline/loop_candidate.h"
 #include "slam/pipeline/loop_options.h"
 
 namespace loopbench::pipeline {
@@ -33,25 +35,6 @@ struct SlamOptions {
 // an unknown key at any level is an InputError naming `source` and the key.
 SlamOptions ReadSlamOptions(const nlohmann::json& config, const std::string& source);
 nlohmann::json ToJson(const SlamOptions& options);
-
-// One entry of loops.json (eval/README.md): a candidate the voting scored this frame.
-struct LoopCandidate {
-  int query_frame = 0;
-  int match_frame = 0;     // the candidate keyframe's frame
-  int match_keyframe = 0;
-  std::string detector = "vote";
-  double score = 0;        // verification inliers (0 when it failed before RANSAC): the PR curve's order
-  int votes = 0;
-  bool verified = false;   // passed the verification's thresholds
-  bool accepted = false;   // verified and consistent: used for closing
-  int inliers = 0;
-  std::string message;     // why it was rejected
-  int correspondences = 0; // 2-D/3-D pairs the verification had
-  double rms_px = 0;
-  double position_jump_m = 0;    // |t_b - t_f|: how far the loop moves the current camera
-  double rotation_jump_deg = 0;  // angle of R_f^-1 R_b
-  geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
-};
 
 struct LoopStageTimes {
   double vote_s = 0;
@@ -81,6 +64,10 @@ class SlamSystem {
   // Every frame's pose as the map holds it now (frames follow their keyframes through closings).
   io::StampedTrajectory ClosedTrajectory() const { return closing::ClosedTrajectory(anchors_, global_map()); }
   const std::vector<LoopCandidate>& loop_candidates() const { return candidates_; }
+  // After the last frame: seed 001's appearance detector over the keyframes and one pose graph
+  // with its loops (LoopOptions::appearance_enabled; slam/pipeline/appearance_pass.h). Its
+  // candidates join loop_candidates(); a closing moves the map, so ClosedTrajectory() follows.
+  AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::Vocabulary& vocabulary);
   int num_closings() const { return num_closings_; }
 
  private:

@@ -2,7 +2,9 @@
 // Runs the SLAM system over a dataset folder and writes the run folder of DESIGN.md:
 // config.json, trajectory.txt (TUM, every frame, online), trajectory_closed.txt (TUM, every frame
 // as the map holds it after the last closing), keyframes.txt (TUM, final keyframe poses),
-// loops.json (every voting candidate, eval/README.md), run.json.
+// loops.json (every voting candidate, eval/README.md), run.json; with loop.appearance_enabled
+// (or --vocab FILE) also seed 001's appearance pass over the keyframes after the last frame,
+// its loops in loops.json (detector "sequence") and similarity.png / similarity_clean.png.
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <opencv2/core/version.hpp>
 
 #include "slam/io/dataset.h"
@@ -17,6 +20,8 @@
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 #include "slam/io/trajectory_io.h"
+#include "slam/loop/similarity_matrix.h"
+#include "slam/loop/vocabulary.h"
 #include "slam/pipeline/slam_system.h"
 #include "slam/tools/command_registry.h"
 
@@ -28,6 +33,7 @@ struct RunArgs {
   std::string out;
   std::string config;
   std::vector<std::string> overrides;
+  std::string vocab;  // --vocab: sets loop.appearance_vocabulary and turns the appearance pass on
   int max_frames = -1;
   bool quiet = false;
   std::vector<std::string> command_line;
@@ -39,6 +45,7 @@ std::string CommandLine(const RunArgs& args) {
   std::string line = "loopbench-slam run " + args.dataset + " --out " + args.out;
   if (!args.config.empty()) line += " --config " + args.config;
   for (const auto& o : args.overrides) line += " --set " + o;
+  if (!args.vocab.empty()) line += " --vocab " + args.vocab;
   if (args.max_frames >= 0) line += " --frames " + std::to_string(args.max_frames);
   return line;
 }
@@ -57,7 +64,12 @@ int Run(const RunArgs& args) {
   if (error) throw InputError(out.string(), "", "cannot create the run folder: " + error.message());
   nlohmann::json run = BaseRunJson(args);
   try {
-    const nlohmann::json config = io::LoadConfig(args.config, args.overrides);
+    std::vector<std::string> overrides = args.overrides;
+    if (!args.vocab.empty()) {
+      overrides.push_back("loop.appearance_enabled=true");
+      overrides.push_back("loop.appearance_vocabulary=" + args.vocab);
+    }
+    const nlohmann::json config = io::LoadConfig(args.config, overrides);
     const std::string source = args.config.empty() ? "--set" : args.config;
     const pipeline::SlamOptions options = pipeline::ReadSlamOptions(config, source);
     io::WriteJsonFileAtomic(out / "config.json", pipeline::ToJson(options));
@@ -73,6 +85,9 @@ int Run(const RunArgs& args) {
     run["status"] = "running";
     io::WriteJsonFileAtomic(out / "run.json", run);
 
+    // Loaded before the first frame, so that a missing or corrupt vocabulary fails at once.
+    std::optional<loop::Vocabulary> vocabulary;
+    if (options.loop.appearance_enabled) vocabulary = loop::Vocabulary::Load(options.loop.appearance_vocabulary);
     pipeline::SlamSystem system(dataset.info().rig, options, world_from_first_cam);
     io::StampedTrajectory trajectory;
     odometry::StageTimes totals;
@@ -132,6 +147,33 @@ int Run(const RunArgs& args) {
       }
     }
     if (progress) std::fprintf(stderr, "\n");
+    nlohmann::json appearance = nullptr;
+    double appearance_s = 0;
+    if (vocabulary) {
+      const auto pass_start = std::chrono::steady_clock::now();
+      if (!args.quiet) std::fprintf(stderr, "loopbench-slam: appearance pass over %zu keyframes\n", system.global_map().keyframes().size());
+      const pipeline::AppearancePassResult pass = system.RunAppearancePass(dataset, *vocabulary);
+      closings += pass.closed;
+      loop::WriteSimilarityPng(pass.detection.similarity, out / "similarity.png");
+      loop::WriteSimilarityPng(pass.detection.cleaned, out / "similarity_clean.png");
+      int significant = 0, verified = 0;
+      for (const auto& c : pass.detection.candidates) {
+        significant += c.significant;
+        verified += c.verified;
+      }
+      appearance_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - pass_start).count();
+      appearance = {{"keyframes", pass.detection.frames.size()},
+                    {"common_mode_removed", pass.detection.common_mode.removed},
+                    {"sequences", pass.detection.sequences.size()},
+                    {"significant_pairs", significant},
+                    {"verified_pairs", verified},
+                    {"loop_edges", pass.loop_edges},
+                    {"closed", pass.closed},
+                    {"landmarks_moved", pass.landmarks_moved},
+                    {"pose_graph_initial_cost", pass.graph.initial_cost},
+                    {"pose_graph_final_cost", pass.graph.final_cost},
+                    {"seconds", appearance_s}};
+    }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     const std::string header = "world_from_left_cam, estimated online by loopbench-slam " + std::string(kLoopbenchVersion);
     io::WriteTumTrajectory(out / "trajectory.txt", trajectory, header);
@@ -168,6 +210,7 @@ int Run(const RunArgs& args) {
                       {"pose", stage(totals.pose_s)}, {"window", stage(totals.window_s)}, {"frontend_total", stage(totals.total_s)},
                       {"vote", stage(loop_totals.vote_s)}, {"verify", stage(loop_totals.verify_s)},
                       {"closing", stage(loop_totals.closing_s)}, {"localize", stage(loop_totals.localize_s)},
+                      {"appearance_pass_s", appearance_s},
                       {"mean_ms_per_verification", verifications ? 1e3 * loop_totals.verify_s / verifications : 0.0},
                       {"mean_ms_per_closing", closings ? 1e3 * loop_totals.closing_s / closings : 0.0},
                       {"max_ms_per_closing", 1e3 * max_closing_s},
@@ -177,7 +220,8 @@ int Run(const RunArgs& args) {
     run["loops"] = {{"method", options.closing.enabled ? options.closing.method : "none"},
                     {"candidates", system.loop_candidates().size()}, {"accepted", accepted},
                     {"closings", closings}, {"relocalizations", relocalizations},
-                    {"relocalization_events", relocalization_events}, {"lost_at_end", lost_now != 0}};
+                    {"relocalization_events", relocalization_events}, {"lost_at_end", lost_now != 0},
+                    {"appearance", appearance}};
     run["keyframes"] = keyframe_count;
     run["landmarks"] = system.global_map().landmarks().size();
     run["mean_inliers"] = static_cast<double>(inlier_sum) / n;
@@ -205,6 +249,8 @@ std::function<int()> SetupRun(CLI::App& app) {
   app.add_option("--config", args->config, "options JSON file");
   app.add_option("--set", args->overrides, "override one option: dotted.key=value (repeatable)");
   app.add_option("--frames", args->max_frames, "process only the first N frames");
+  app.add_option("--vocab", args->vocab,
+                 "vocabulary file: also run seed 001's appearance detector over the keyframes after the last frame");
   app.add_flag("--quiet", args->quiet, "no progress line");
   return [args]() { return Run(*args); };
 }

@@ -92,6 +92,47 @@ TEST(StereoOdometry, RefinementAveragesStereoAndKeepsLandmarksOnTheWall) {
   EXPECT_GT(multi, 20);
 }
 
+// Injected drift is consistent: the map turns with the pose, so the next frames track on and the
+// heading error is what was injected (rate x distance), not undone by the old landmarks.
+TEST(StereoOdometry, InjectedDriftAccumulatesAsInjected) {
+  const auto rig = Rig();
+  const auto waves = testing::TextureWaves(26);
+  OdometryOptions options;
+  options.harris.max_corners = 200;
+  options.drift.yaw_deg_per_m = 20.0;
+  StereoOdometry odometry(rig, options);
+  const double step_m = 0.01;
+  FrameResult last;
+  for (int i = 0; i < 8; ++i) {
+    last = odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, step_m * i, 1.5),
+                                 RenderWall(waves, rig.camera, step_m * i + rig.baseline_m, 1.5));
+    ASSERT_FALSE(last.tracking_lost) << i << ": " << last.message;
+  }
+  const double injected_deg = 20.0 * 7 * step_m;  // 1.4 degrees over 7 steps
+  EXPECT_NEAR(geometry::RotationAngleRad(last.world_from_cam.rotation) * 180 / M_PI, injected_deg, 0.2 * injected_deg);
+}
+
+// The sliding-window bundle adjustment inside the odometry: it runs every frame after the first
+// and keeps the pose on the truth.
+TEST(StereoOdometry, WindowBundleAdjustmentTracksTheWall) {
+  const auto rig = Rig();
+  const auto waves = testing::TextureWaves(27);
+  OdometryOptions options;
+  options.harris.max_corners = 200;
+  options.window.enabled = true;
+  StereoOdometry odometry(rig, options);
+  const double step_m = 0.02;
+  FrameResult last;
+  for (int i = 0; i < 8; ++i) {
+    last = odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, step_m * i, 1.5),
+                                 RenderWall(waves, rig.camera, step_m * i + rig.baseline_m, 1.5));
+    ASSERT_FALSE(last.tracking_lost) << i << ": " << last.message;
+    if (i > 0) EXPECT_TRUE(last.window_optimized) << i;
+  }
+  EXPECT_NEAR(last.world_from_cam.translation.x(), 7 * step_m, 0.01);
+  EXPECT_LT(geometry::RotationAngleRad(last.world_from_cam.rotation), 0.01);
+}
+
 TEST(StereoOdometry, RunsAreBitIdentical) {
   const auto rig = Rig();
   const auto waves = testing::TextureWaves(25);

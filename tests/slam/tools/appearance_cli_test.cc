@@ -144,5 +144,58 @@ TEST_F(AppearanceCli, UnknownOptionKeyIsOneLineExit2) {
   EXPECT_NE(t.err.find("bogus"), std::string::npos) << t.err;
 }
 
+// `run --vocab`: the appearance pass after the last frame, over the keyframes (voting off, so
+// every loop in loops.json is the pass's). 16 keyframes are too few for the shuffle test to reach
+// its p-value bound, so significance is off here: this checks the plumbing from sequences to
+// verified loop edges to the closed map.
+TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  const fs::path out = Dir() / "run_pass";
+  const CommandResult run = RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " +
+                                        Vocab().string() +
+                                        " --quiet --set loop.vote_enabled=false --set loop.appearance.sequence.min_separation=3"
+                                        " --set loop.appearance.significance.enabled=false",
+                                    Dir());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* file : {"similarity.png", "similarity_clean.png", "loops.json", "trajectory_closed.txt"}) {
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+  const nlohmann::json summary = io::ReadJsonFile(out / "run.json").at("loops").at("appearance");
+  EXPECT_EQ(summary.at("keyframes").get<int>(), io::ReadJsonFile(out / "run.json").at("keyframes").get<int>());
+  const nlohmann::json config = io::ReadJsonFile(out / "config.json");
+  EXPECT_TRUE(config.at("loop").at("appearance_enabled").get<bool>());
+  EXPECT_EQ(config.at("loop").at("appearance").at("sequence").at("min_separation"), 3);
+  int accepted = 0;
+  const nlohmann::json loops = io::ReadJsonFile(out / "loops.json");
+  for (const auto& c : loops.at("candidates")) {
+    EXPECT_EQ(c.at("detector"), "sequence");
+    EXPECT_LT(c.at("match_frame").get<int>(), c.at("query_frame").get<int>());
+    accepted += c.at("accepted").get<bool>();
+  }
+  // Every accepted appearance loop is one edge of the pose graph.
+  EXPECT_EQ(accepted, summary.at("loop_edges").get<int>()) << summary.dump();
+  // The second pass along the wall is a verified loop, closed by the pose graph.
+  EXPECT_GE(summary.at("loop_edges").get<int>(), 1) << summary.dump();
+  EXPECT_TRUE(summary.at("closed").get<bool>()) << summary.dump();
+}
+
+TEST_F(AppearanceCli, RunWithMissingVocabularyFailsBeforeTheFirstFrame) {
+  const fs::path out = Dir() / "run_novocab";
+  const CommandResult r = RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " +
+                                      (Dir() / "none.vocab").string() + " --quiet",
+                                  Dir());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("none.vocab"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "trajectory.txt"));
+  EXPECT_EQ(io::ReadJsonFile(out / "run.json").at("status"), "failed");
+  // Enabled without a vocabulary: the option check names the missing field.
+  const CommandResult c = RunSlam("run " + (Dir() / "revisit").string() + " --out " + (Dir() / "run_nofile").string() +
+                                      " --quiet --set loop.appearance_enabled=true",
+                                  Dir());
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_NE(c.err.find("appearance_vocabulary"), std::string::npos) << c.err;
+}
+
 }  // namespace
 }  // namespace loopbench::slam

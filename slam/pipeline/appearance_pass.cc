@@ -1,0 +1,111 @@
+#include "slam/pipeline/appearance_pass.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "slam/closing/loop_closer.h"
+#include "slam/io/error.h"
+
+namespace loopbench::pipeline {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+std::string RejectionMessage(const loop::AppearanceCandidate& candidate) {
+  if (!candidate.significant) {
+    char text[96];
+    std::snprintf(text, sizeof(text), "sequence not significant (p = %.3g)", candidate.p_value);
+    return text;
+  }
+  if (!candidate.verified) return "loop geometry failed (5-point + stereo alignment)";
+  return "";
+}
+
+}  // namespace
+
+AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::Vocabulary& vocabulary,
+                                       const LoopOptions& loop_options, const closing::ClosingOptions& closing_options,
+                                       odometry::GlobalMap* map) {
+  LB_CHECK(map != nullptr, "no map");
+  AppearancePassResult result;
+  const auto& keyframes = map->keyframes();
+  if (keyframes.size() < 2) return result;
+  std::vector<int> frames;
+  std::map<int, int> keyframe_of_frame;
+  for (const auto& keyframe : keyframes) {
+    frames.push_back(keyframe.frame_index);
+    keyframe_of_frame[keyframe.frame_index] = keyframe.keyframe_index;
+  }
+  result.detection = loop::DetectAppearanceLoops(dataset, vocabulary, loop_options.appearance, frames);
+
+  std::vector<closing::PoseGraphEdge> edges;
+  for (size_t k = 0; k + 1 < keyframes.size(); ++k) {
+    closing::PoseGraphEdge edge;
+    edge.from = static_cast<int>(k);
+    edge.to = static_cast<int>(k + 1);
+    edge.from_from_to = keyframes[k].world_from_cam.Inverse() * keyframes[k + 1].world_from_cam;
+    edge.information =
+        closing::DiagonalInformation(closing_options.odometry_sigma_m, closing_options.odometry_sigma_deg * kDegToRad);
+    edges.push_back(edge);
+  }
+  const auto loop_information = closing::DiagonalInformation(loop_options.appearance_loop_sigma_m,
+                                                             loop_options.appearance_loop_sigma_deg * kDegToRad);
+  for (const loop::AppearanceCandidate& c : result.detection.candidates) {
+    const int query_keyframe = keyframe_of_frame.at(c.query_frame);
+    const int match_keyframe = keyframe_of_frame.at(c.match_frame);
+    LoopCandidate candidate;
+    candidate.query_frame = c.query_frame;
+    candidate.match_frame = c.match_frame;
+    candidate.match_keyframe = match_keyframe;
+    candidate.detector = loop_options.appearance.detector_name;
+    candidate.score = c.score;
+    candidate.verified = c.verified;
+    candidate.accepted = c.accepted;
+    candidate.inliers = c.inliers;
+    candidate.message = RejectionMessage(c);
+    if (c.verified) {
+      // The query keyframe's pose the loop asks for: the match keyframe's, then match_from_query.
+      const geometry::Rigid3d match_from_query = c.query_from_match.Inverse();
+      candidate.world_from_cam_loop = keyframes[static_cast<size_t>(match_keyframe)].world_from_cam * match_from_query;
+      const geometry::Rigid3d& before = keyframes[static_cast<size_t>(query_keyframe)].world_from_cam;
+      candidate.position_jump_m = (candidate.world_from_cam_loop.translation - before.translation).norm();
+      candidate.rotation_jump_deg =
+          geometry::RotationAngleRad(before.rotation.inverse() * candidate.world_from_cam_loop.rotation) / kDegToRad;
+      if (c.accepted) {
+        closing::PoseGraphEdge edge;
+        edge.from = match_keyframe;
+        edge.to = query_keyframe;
+        edge.from_from_to = match_from_query;
+        edge.information = loop_information;
+        edges.push_back(edge);
+        ++result.loop_edges;
+      }
+    }
+    result.candidates.push_back(candidate);
+  }
+  if (result.loop_edges == 0 || !closing_options.enabled) return result;
+
+  std::vector<geometry::Rigid3d> before;
+  for (const auto& keyframe : keyframes) before.push_back(keyframe.world_from_cam);
+  closing::PoseGraphSolverOptions solver;
+  solver.max_iterations = closing_options.max_iterations;
+  result.graph = closing::OptimizePoseGraph(before, edges, {0}, solver);
+  if (!result.graph.success) return result;
+
+  // Landmarks follow their keyframes: the whole map is one ring for CorrectLandmarks.
+  closing::ClosingResult moved;
+  moved.success = true;
+  moved.method = "pose_graph";
+  for (size_t k = 0; k < keyframes.size(); ++k) moved.ring_keyframes.push_back(static_cast<int>(k));
+  moved.world_from_keyframe_before = before;
+  moved.world_from_keyframe_after = result.graph.world_from_cam;
+  moved.world_from_current = result.graph.world_from_cam.back();
+  result.landmarks_moved = closing::CorrectLandmarks(moved, &map->mutable_landmarks());
+  auto& mutable_keyframes = map->mutable_keyframes();
+  for (size_t k = 0; k < mutable_keyframes.size(); ++k) mutable_keyframes[k].world_from_cam = result.graph.world_from_cam[k];
+  result.closed = true;
+  return result;
+}
+
+}  // namespace loopbench::pipeline

@@ -1,0 +1,32 @@
+// One candidate loop as run writes it to loops.json and loop_candidates.json.
+#pragma once
+
+#include <string>
+
+#include "slam/geometry/rigid3.h"
+
+namespace loopbench::pipeline {
+
+// One entry of loops.json (eval/README.md): a candidate loop: one the voting scored at
+// a frame (detector "vote"), or a pair of keyframes of an appearance sequence ("sequence").
+struct LoopCandidate {
+  int query_frame = 0;
+  int match_frame = 0;     // the candidate keyframe's frame
+  int match_keyframe = 0;
+  std::string detector = "vote";
+  // The PR curve's order: vote = verification inliers (0 when it failed before RANSAC);
+  // sequence = 1 - the sequence's p-value.
+  double score = 0;
+  int votes = 0;
+  bool verified = false;   // passed the verification's thresholds
+  bool accepted = false;   // verified and consistent: used for closing
+  int inliers = 0;
+  std::string message;     // why it was rejected
+  int correspondences = 0; // 2-D/3-D pairs the verification had
+  double rms_px = 0;
+  double position_jump_m = 0;    // |t_b - t_f|: how far the loop moves the current camera
+  double rotation_jump_deg = 0;  // angle of R_f^-1 R_b
+  geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
+};
+
+}  // namespace loopbench::pipeline
