@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
@@ -19,6 +20,8 @@ void SequenceDetectorOptions::Check() const {
   if (idf != "vocabulary" && idf != "sequence") fail("idf", "expected \"vocabulary\" or \"sequence\"");
   if (diagonal_band < 0) fail("diagonal_band", "expected an integer >= 0");
   if (verify_step < 1) fail("verify_step", "expected an integer >= 1");
+  if (!(look_alike_ratio >= 0 && look_alike_ratio <= 1)) fail("look_alike_ratio", "expected a ratio in [0, 1]");
+  if (!(look_alike_overlap > 0 && look_alike_overlap <= 1)) fail("look_alike_overlap", "expected a fraction in (0, 1]");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
   features.Check();
   common_mode.Check();
@@ -36,6 +39,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("idf", &o.idf);
   fields.Read("diagonal_band", &o.diagonal_band);
   fields.Read("verify_step", &o.verify_step);
+  fields.Read("look_alike_ratio", &o.look_alike_ratio);
+  fields.Read("look_alike_overlap", &o.look_alike_overlap);
   fields.Read("detector_name", &o.detector_name);
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
   o.common_mode = ReadCommonModeOptions(fields.Child("common_mode"), path + ".common_mode", source);
@@ -52,12 +57,40 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"idf", o.idf},
           {"diagonal_band", o.diagonal_band},
           {"verify_step", o.verify_step},
+          {"look_alike_ratio", o.look_alike_ratio},
+          {"look_alike_overlap", o.look_alike_overlap},
           {"detector_name", o.detector_name},
           {"features", ToJson(o.features)},
           {"common_mode", ToJson(o.common_mode)},
           {"sequence", ToJson(o.sequence)},
           {"significance", ToJson(o.significance)},
           {"geometry", ToJson(o.geometry)}};
+}
+
+std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const std::vector<double>& p_values,
+                                 const std::vector<int>& verified_pairs, const SequenceDetectorOptions& options) {
+  LB_CHECK(p_values.size() == sequences.size() && verified_pairs.size() == sequences.size(), "one value per sequence");
+  std::vector<bool> look_alike(sequences.size(), false);
+  if (options.look_alike_ratio <= 0) return look_alike;
+  auto passes = [&](size_t s) { return !options.significance.enabled || p_values[s] < options.significance.max_p_value; };
+  auto strength = [&](size_t s) { return sequences[s].eta / static_cast<double>(std::max<size_t>(1, sequences[s].pairs.size())); };
+  // Sequences come best first (highest eta), so a stronger one has a lower index.
+  for (size_t s = 0; s < sequences.size(); ++s) {
+    if (!passes(s) || sequences[s].pairs.empty()) continue;
+    std::set<int> queries;
+    for (const auto& pair : sequences[s].pairs) queries.insert(pair.first);
+    for (size_t r = 0; r < s && !look_alike[s]; ++r) {
+      if (!passes(r) || look_alike[r] || verified_pairs[r] == 0) continue;
+      int shared = 0;
+      std::set<int> counted;
+      for (const auto& pair : sequences[r].pairs) {
+        if (queries.contains(pair.first) && counted.insert(pair.first).second) ++shared;
+      }
+      const bool overlapping = shared >= options.look_alike_overlap * static_cast<double>(queries.size());
+      look_alike[s] = overlapping && strength(s) < options.look_alike_ratio * strength(r);
+    }
+  }
+  return look_alike;
 }
 
 SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, const std::vector<int>& frames, int num_words,
@@ -76,6 +109,10 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
   for (size_t s = 0; s < result.sequences.size(); ++s) {
     const double p = options.significance.enabled ? result.null.PValue(result.sequences[s].eta) : 0.0;
     result.p_values.push_back(p);
+  }
+  result.look_alike.assign(result.sequences.size(), false);  // decided after the geometry
+  for (size_t s = 0; s < result.sequences.size(); ++s) {
+    const double p = result.p_values[s];
     const bool significant = !options.significance.enabled || p < options.significance.max_p_value;
     for (const auto& [i, j] : result.sequences[s].pairs) {
       AppearanceCandidate c;
@@ -127,6 +164,17 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.accepted = g.success;
     c.inliers = g.aligned_inliers;
     c.query_from_match = g.query_from_match;
+  }
+  // Look-alikes are judged once the geometry is known: only a sequence with a verified pair
+  // can claim the query frames (the strongest appearance match may be a shifted streak on a
+  // repetitive texture that no geometry confirms).
+  std::vector<int> verified_pairs(result.sequences.size(), 0);
+  for (const AppearanceCandidate& c : result.candidates) verified_pairs[static_cast<size_t>(c.sequence)] += c.verified;
+  result.look_alike = FindLookAlikes(result.sequences, result.p_values, verified_pairs, options);
+  for (AppearanceCandidate& c : result.candidates) {
+    if (!result.look_alike[static_cast<size_t>(c.sequence)]) continue;
+    c.look_alike = true;
+    c.accepted = false;
   }
   return result;
 }

@@ -30,6 +30,15 @@ struct SequenceDetectorOptions {
   int diagonal_band = 3;
   // Verify every k-th pair along an accepted sequence (1 = all): neighbouring pairs repeat the geometry.
   int verify_step = 1;
+  // Look-alike suppression (not in seed 001): a significant sequence whose query frames are
+  // mostly (>= look_alike_overlap of them) the query frames of a stronger significant sequence
+  // with a geometrically verified pair is rejected when its similarity per step is below look_alike_ratio times the stronger one's.
+  // A query frame can only be at one place: twin corridors (identical parts) then match the
+  // frame's own place strongly and the twin more weakly (measured on twin_corridors at 320x240:
+  // 0.69 of the true sequence's strength), while revisits of one place in several laps match
+  // about equally. 0 = off.
+  double look_alike_ratio = 0.8;
+  double look_alike_overlap = 0.5;
   // Detector name in loops.json.
   std::string detector_name = "sequence";
   BowFeatureOptions features;
@@ -51,7 +60,8 @@ struct AppearanceCandidate {
   int sequence = 0;     // index into SequenceDetectorResult::sequences
   double score = 0;     // 1 - p-value of its sequence
   double p_value = 1;
-  bool significant = false;
+  bool significant = false;  // p-value below the bound
+  bool look_alike = false;   // its sequence was rejected as the look-alike of a stronger one
   bool verified = false;
   bool accepted = false;
   int inliers = 0;
@@ -65,6 +75,7 @@ struct SequenceDetectorResult {
   CommonModeResult common_mode;     // (cleaned moved out)
   std::vector<Sequence> sequences;
   std::vector<double> p_values;     // per sequence
+  std::vector<bool> look_alike;     // per sequence: rejected by look-alike suppression (after the geometry)
   NullDistribution null;
   std::vector<AppearanceCandidate> candidates;
 };
@@ -73,6 +84,12 @@ struct SequenceDetectorResult {
 // sequences, p-values and candidates (not yet verified: verified = false, accepted = significant).
 SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, const std::vector<int>& frames, int num_words,
                                        const SequenceDetectorOptions& options);
+
+// Per sequence: whether look-alike suppression (SequenceDetectorOptions::look_alike_ratio)
+// rejects it; `sequences` best first, as FindSequences returns them. Only a significant sequence
+// with at least one geometrically verified pair (`verified_pairs`) can suppress another.
+std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const std::vector<double>& p_values,
+                                 const std::vector<int>& verified_pairs, const SequenceDetectorOptions& options);
 
 // The whole detector on a dataset; `frames` empty = every frame_step-th frame.
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,

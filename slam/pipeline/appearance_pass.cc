@@ -1,6 +1,7 @@
 #include "slam/pipeline/appearance_pass.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <map>
 
@@ -19,6 +20,7 @@ std::string RejectionMessage(const loop::AppearanceCandidate& candidate) {
     return text;
   }
   if (!candidate.verified) return "loop geometry failed (5-point + stereo alignment)";
+  if (candidate.look_alike) return "look-alike of a stronger verified sequence with the same query frames";
   return "";
 }
 
@@ -33,10 +35,24 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
   if (keyframes.size() < 2) return result;
   std::vector<int> frames;
   std::map<int, int> keyframe_of_frame;
-  for (const auto& keyframe : keyframes) {
+  // Rows about frame_step frames apart, as for the detector on a dataset (its sequence and
+  // significance settings are tuned to that spacing): the keyframe nearest each frame_step-th
+  // frame. Over all keyframes, which come every frame or two on texture-poor stretches,
+  // twin_corridors gave 32 false loops of 326; with keyframes at least frame_step apart the
+  // office run's rows were too sparse (171) for any sequence to be significant.
+  const int step = loop_options.appearance.frame_step;
+  size_t next = 0;
+  for (int target = keyframes.front().frame_index; target <= keyframes.back().frame_index; target += step) {
+    while (next + 1 < keyframes.size() &&
+           std::abs(keyframes[next + 1].frame_index - target) <= std::abs(keyframes[next].frame_index - target)) {
+      ++next;
+    }
+    const auto& keyframe = keyframes[next];
+    if (!frames.empty() && frames.back() == keyframe.frame_index) continue;
     frames.push_back(keyframe.frame_index);
     keyframe_of_frame[keyframe.frame_index] = keyframe.keyframe_index;
   }
+  if (frames.size() < 2) return result;
   result.detection = loop::DetectAppearanceLoops(dataset, vocabulary, loop_options.appearance, frames);
 
   std::vector<closing::PoseGraphEdge> edges;

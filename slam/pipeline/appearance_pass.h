@@ -1,5 +1,5 @@
 // Seed 001's appearance loop detector inside a SLAM run, after the last frame: the keyframes'
-// left images go through words -> tf-idf -> similarity matrix -> common-mode removal ->
+// left images (at least loop.appearance.frame_step frames apart) go through words -> tf-idf -> similarity matrix -> common-mode removal ->
 // Smith-Waterman -> shuffle significance, each significant pair gets the 5-point + stereo loop
 // geometry, and one pose graph over every keyframe (odometry edges from the poses as the run
 // left them, so voting's online closings are kept, plus one edge per verified appearance loop)

@@ -58,9 +58,11 @@ int Run(const AppearanceArgs& args) {
       if (c.sequence == static_cast<int>(s) && c.verified) ++verified;
     }
     const bool significant = result.p_values[s] < options.significance.max_p_value || !options.significance.enabled;
-    accepted += significant && verified > 0;
+    const bool look_alike = result.look_alike[s];
+    accepted += significant && verified > 0 && !look_alike;
     sequences.push_back({{"eta", seq.eta},
                          {"p_value", result.p_values[s]},
+                         {"look_alike", look_alike},
                          {"reversed", seq.reversed},
                          {"length", seq.pairs.size()},
                          {"verified_pairs", verified},

@@ -154,7 +154,7 @@ TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
   const CommandResult run = RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " +
                                         Vocab().string() +
                                         " --quiet --set loop.vote_enabled=false --set loop.appearance.sequence.min_separation=3"
-                                        " --set loop.appearance.significance.enabled=false",
+                                        " --set loop.appearance.significance.enabled=false --set loop.appearance.frame_step=1",
                                     Dir());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   for (const char* file : {"similarity.png", "similarity_clean.png", "loops.json", "trajectory_closed.txt"}) {

@@ -1,0 +1,54 @@
+"""What must hold for the appearance detector on the reduced twin_corridors run
+(tests/regression/twin_ablation.sh): the defaults accept no false loop, and switching off each
+guard that really matters there accepts false loops.
+
+Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false):
+  defaults 78 / 0, no_look_alike 82 / 4, no_common_mode 83 / 0, no_significance 82 / 4,
+  neither (common mode and significance off) 97 / 11.
+So asserted: defaults accept none; no_look_alike, no_significance and neither accept at least one
+false loop; neither accepts more than no_significance (common-mode removal cuts the false loops
+when the significance test does not guard). The look-alike sequence that no_look_alike accepts has
+p = 2.4e-9, below the 1e-8 bound, so the significance test alone does not stop it. Not asserted:
+no_common_mode alone accepts none, because the shuffle null then carries the common mode too
+(Gumbel location ~30 instead of ~0.85) and rejects every sequence but the true lap; the
+significance test masks the missing removal. Printed, not asserted.
+Exit 1 with one line per failed check."""
+import argparse
+import json
+import os
+import sys
+
+VARIANTS = ("defaults", "no_look_alike", "no_common_mode", "no_significance", "neither")
+
+
+def load(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("work", help="folder holding one run folder per variant (with eval/metrics.json)")
+    args = parser.parse_args()
+    false_loops = {}
+    for variant in VARIANTS:
+        loops = load(os.path.join(args.work, variant, "eval", "metrics.json"))["loops"]["sequence"]
+        false_loops[variant] = loops["detections"] - loops["true_positives"]
+        print("%-16s accepted %3d, true %3d, false %3d, recall %.3f"
+              % (variant, loops["detections"], loops["true_positives"], false_loops[variant], loops["recall"] or 0))
+    failures = []
+    if false_loops["defaults"] != 0:
+        failures.append("defaults accept %d false loops (must be 0)" % false_loops["defaults"])
+    for variant in ("no_look_alike", "no_significance", "neither"):
+        if false_loops[variant] < 1:
+            failures.append("%s accepts no false loop (the step it removes would be unneeded here)" % variant)
+    if not false_loops["neither"] > false_loops["no_significance"]:
+        failures.append("without the significance test, common-mode removal no longer cuts the false loops (%d with it, %d without)"
+                        % (false_loops["no_significance"], false_loops["neither"]))
+    for failure in failures:
+        print("check_twin_ablation: " + failure, file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Why the appearance detector (seed 001) removes common-mode similarity, tests the significance
+# of a sequence and suppresses look-alike sequences: twin_corridors (look-alike corridors that also pass the loop
+# geometry, since they are geometrically identical) must give no accepted false loop with the
+# defaults, and switching the steps off must accept false loops there. check_twin_ablation.py
+# says which ablations are asserted and why.
+# Kept small for CI: 320x240 and the trajectory at 2 Hz instead of 10 Hz (332 frames, the same
+# poses as every 5th frame of the full dataset), every frame into the matrix (frame_step 1).
+# Usage: twin_ablation.sh BUILD_DIR    (exit 0 pass, 1 fail, 77 a prerequisite is missing)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build=$1; shift
+python=/usr/bin/python3
+sim=$build/sim/loopbench-sim
+slam=$build/slam/loopbench-slam
+eval=$build/eval/loopbench-eval
+vocab=$root/scenes/vocab/default.vocab
+for file in "$sim" "$slam" "$eval" "$python"; do
+  [[ -x $file ]] || { echo "twin_ablation: missing $file" >&2; exit 77; }
+done
+[[ -f $vocab ]] || { echo "twin_ablation: missing $vocab" >&2; exit 77; }
+mkdir -p "$build/tests/regression"
+work=$(mktemp -d "$build/tests/regression/twin_ablation.XXXXXX"); trap 'rm -rf "$work"' EXIT
+run() { local log=$1; shift; "$@" >"$log" 2>&1 || { cat "$log"; exit 1; }; }
+
+"$python" - "$root/scenes/trajectories/twin_corridors.json" "$work/trajectory.json" <<'EOF'
+import json, sys
+with open(sys.argv[1], encoding="utf-8") as f:
+    trajectory = json.load(f)
+trajectory["frame_rate_hz"] = 2  # 10 Hz in the scene's trajectory: 5x fewer frames
+with open(sys.argv[2], "w", encoding="utf-8") as f:
+    json.dump(trajectory, f, indent=1)
+EOF
+run "$work/sim.log" "$sim" render --scene "$root/scenes/twin_corridors.json" --trajectory "$work/trajectory.json" \
+  --out "$work/dataset" --seed 0 --set rig.width=320 --set rig.height=240
+
+for variant in defaults no_look_alike no_common_mode no_significance neither; do
+  case $variant in
+    defaults) set_args=() ;;
+    no_look_alike) set_args=(--set loop.appearance.look_alike_ratio=0) ;;
+    no_common_mode) set_args=(--set loop.appearance.common_mode.enabled=false) ;;
+    no_significance) set_args=(--set loop.appearance.significance.enabled=false) ;;
+    neither) set_args=(--set loop.appearance.common_mode.enabled=false --set loop.appearance.significance.enabled=false) ;;
+  esac
+  run "$work/slam_$variant.log" "$slam" appearance "$work/dataset" --vocab "$vocab" --out "$work/$variant" \
+    --set loop.appearance.frame_step=1 "${set_args[@]}"
+  run "$work/eval_$variant.log" "$eval" loops --dataset "$work/dataset" --loops "$work/$variant/loops.json" \
+    --set loops.frame_step=1 --no-plots --out "$work/$variant/eval"
+done
+"$python" "$root/tests/regression/check_twin_ablation.py" "$work"
