@@ -37,25 +37,15 @@ struct StereoProjectionCost {
   }
 };
 
-struct StereoCost : StereoProjectionCost {
+// kResiduals = 3: left (u, v) and right u; 2: left only (the right image did not match).
+template <int kResiduals>
+struct ProjectionResidual : StereoProjectionCost {
   template <typename T>
   bool operator()(const T* rotation, const T* translation, const T* point, T* residual) const {
     T projected[3];
     if (!Project(rotation, translation, point, projected)) return false;
-    residual[0] = projected[0] - T(u_px);
-    residual[1] = projected[1] - T(v_px);
-    residual[2] = projected[2] - T(right_u_px);
-    return true;
-  }
-};
-
-struct LeftOnlyCost : StereoProjectionCost {
-  template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* point, T* residual) const {
-    T projected[3];
-    if (!Project(rotation, translation, point, projected)) return false;
-    residual[0] = projected[0] - T(u_px);
-    residual[1] = projected[1] - T(v_px);
+    const double observed[3] = {u_px, v_px, right_u_px};
+    for (int k = 0; k < kResiduals; ++k) residual[k] = projected[k] - T(observed[k]);
     return true;
   }
 };
@@ -255,8 +245,8 @@ WindowBundleResult WindowBundle::Optimize(LocalMap* local, GlobalMap* global) {
     ceres::CostFunction* cost =
         HasDisparity(observation)
             ? static_cast<ceres::CostFunction*>(
-                  new ceres::AutoDiffCostFunction<StereoCost, 3, 4, 3, 3>(new StereoCost{base}))
-            : new ceres::AutoDiffCostFunction<LeftOnlyCost, 2, 4, 3, 3>(new LeftOnlyCost{base});
+                  new ceres::AutoDiffCostFunction<ProjectionResidual<3>, 3, 4, 3, 3>(new ProjectionResidual<3>{base}))
+            : new ceres::AutoDiffCostFunction<ProjectionResidual<2>, 2, 4, 3, 3>(new ProjectionResidual<2>{base});
     problem.AddResidualBlock(cost, new ceres::HuberLoss(options_.huber_px), poses[f].rotation.coeffs().data(),
                              poses[f].translation.data(), point);
     ++result.num_observations;
