@@ -6,7 +6,8 @@ loopbench-eval traj, print the headline metrics.
                           [--set key=value ...] [--force-slam]
 
 The experiment file (JSON) names the scene, the trajectory, the render overrides ("render_set",
-optional "render_frames"), slam overrides ("slam_set") and eval options ("eval": align,
+optional "render_frames"), slam overrides ("slam_set"), optionally a vocabulary for the run's
+appearance pass ("slam_vocab", relative to the repository: `loopbench-slam run --vocab`) and eval options ("eval": align,
 segments_m). Outputs go to ROOT/<name>/{dataset,run,eval}; the dataset is reused when its
 dataset.json exists (a folder without it is an unfinished render and is resumed). Exit code: 0
 ok, 2 bad input, 1 a tool failed, 3 a target in "targets" was missed.
@@ -20,8 +21,8 @@ import sys
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-KNOWN_KEYS = {"name", "description", "scene", "trajectory", "render_set", "render_frames", "slam_set", "eval",
-              "targets"}
+KNOWN_KEYS = {"name", "description", "scene", "trajectory", "render_set", "render_frames", "slam_set", "slam_vocab",
+              "eval", "targets"}
 KNOWN_EVAL_KEYS = {"align", "segments_m"}
 KNOWN_TARGETS = {"kitti_drift_pct_max"}
 
@@ -53,6 +54,10 @@ def load_experiment(path):
     for key in ("name", "scene", "trajectory"):
         if not isinstance(spec.get(key), str):
             fail(f"{path}: {key}: expected a string")
+    if "slam_vocab" in spec:
+        vocab = spec["slam_vocab"]
+        if not isinstance(vocab, str) or not os.path.isfile(os.path.join(REPO, vocab)):
+            fail(f"{path}: slam_vocab: expected a vocabulary file relative to the repository, got {vocab!r}")
     return spec
 
 
@@ -140,6 +145,8 @@ def main():
         command = [tools["loopbench-slam"], "run", dataset, "--out", run_dir]
         for assignment in spec.get("slam_set", []) + args.set:
             command += ["--set", assignment]
+        if "slam_vocab" in spec:
+            command += ["--vocab", os.path.join(REPO, spec["slam_vocab"])]
         timings["slam_s"] = run(command, "slam")
     eval_spec = spec.get("eval", {})
     command = [tools["loopbench-eval"], "traj", "--ref", os.path.join(dataset, "groundtruth.txt"),
@@ -188,6 +195,12 @@ def main():
             "loop_recall": find(run_metrics, "loops.vote.recall"),
             "loop_recall_at_100_precision": find(run_metrics, "loops.vote.recall_at_100_precision"),
         })
+        if find(run_metrics, "loops.sequence") is not None:
+            headline.update({
+                "sequence_precision": find(run_metrics, "loops.sequence.precision"),
+                "sequence_recall": find(run_metrics, "loops.sequence.recall"),
+                "appearance_loop_edges": find(run_info, "loops.appearance.loop_edges"),
+            })
     headline.update({k: round(v, 3) for k, v in timings.items()})
     print(json.dumps(headline, indent=2))
     with open(os.path.join(out, "headline.json"), "w") as f:
