@@ -57,6 +57,10 @@ struct Shader {
   const Lightmaps* lightmaps = nullptr;
 };
 
+// The cubic of FastLog2 and its SIMD twins, ((c3 m - c2) m + c1) m - c0 for the mantissa m in
+// [1, 2): one set of coefficients, so the three stay the same bits.
+constexpr float kLog2C3 = 0.15824871f, kLog2C2 = 1.05187502f, kLog2C1 = 3.04788107f, kLog2C0 = 2.15425476f;
+
 // log2 to within 2e-3 (plenty for a mip level) without a libm call: exponent bits plus a cubic
 // in the mantissa. Pure arithmetic, so bit-identical on every thread.
 inline float FastLog2(float x) {
@@ -67,7 +71,7 @@ inline float FastLog2(float x) {
   float m;
   std::memcpy(&m, &bits, sizeof(m));
   // A cubic for log2(m) on [1, 2), exact at m = 1, continuous to 3e-6 at m = 2.
-  const float p = ((0.15824871f * m - 1.05187502f) * m + 3.04788107f) * m - 2.15425476f;
+  const float p = ((kLog2C3 * m - kLog2C2) * m + kLog2C1) * m - kLog2C0;
   return exponent + p;
 }
 
@@ -90,9 +94,9 @@ inline __m256 FastLog2x8(__m256 x) {
       _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(0xFF)), _mm256_set1_epi32(127)));
   const __m256 m = _mm256_castsi256_ps(
       _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x007FFFFF)), _mm256_set1_epi32(0x3F800000)));
-  __m256 p = _mm256_sub_ps(_mm256_mul_ps(_mm256_set1_ps(0.15824871f), m), _mm256_set1_ps(1.05187502f));
-  p = _mm256_add_ps(_mm256_mul_ps(p, m), _mm256_set1_ps(3.04788107f));
-  p = _mm256_sub_ps(_mm256_mul_ps(p, m), _mm256_set1_ps(2.15425476f));
+  __m256 p = _mm256_sub_ps(_mm256_mul_ps(_mm256_set1_ps(kLog2C3), m), _mm256_set1_ps(kLog2C2));
+  p = _mm256_add_ps(_mm256_mul_ps(p, m), _mm256_set1_ps(kLog2C1));
+  p = _mm256_sub_ps(_mm256_mul_ps(p, m), _mm256_set1_ps(kLog2C0));
   return _mm256_add_ps(exponent, p);
 }
 
@@ -260,9 +264,9 @@ inline __m512 FastLog2x16(__m512 x) {
       _mm512_sub_epi32(_mm512_and_si512(_mm512_srli_epi32(bits, 23), _mm512_set1_epi32(0xFF)), _mm512_set1_epi32(127)));
   const __m512 m = _mm512_castsi512_ps(
       _mm512_or_si512(_mm512_and_si512(bits, _mm512_set1_epi32(0x007FFFFF)), _mm512_set1_epi32(0x3F800000)));
-  __m512 p = _mm512_sub_ps(_mm512_mul_ps(_mm512_set1_ps(0.15824871f), m), _mm512_set1_ps(1.05187502f));
-  p = _mm512_add_ps(_mm512_mul_ps(p, m), _mm512_set1_ps(3.04788107f));
-  p = _mm512_sub_ps(_mm512_mul_ps(p, m), _mm512_set1_ps(2.15425476f));
+  __m512 p = _mm512_sub_ps(_mm512_mul_ps(_mm512_set1_ps(kLog2C3), m), _mm512_set1_ps(kLog2C2));
+  p = _mm512_add_ps(_mm512_mul_ps(p, m), _mm512_set1_ps(kLog2C1));
+  p = _mm512_sub_ps(_mm512_mul_ps(p, m), _mm512_set1_ps(kLog2C0));
   return _mm512_add_ps(exponent, p);
 }
 

@@ -65,12 +65,8 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited, const geometry:
     }
     corrected = constrained.world_from_cam;
   } else {
-    std::vector<PoseGraphEdge> edges;
-    const auto odometry_information =
-        DiagonalInformation(options.odometry_sigma_m, options.odometry_sigma_deg * M_PI / 180);
-    for (size_t k = 0; k + 1 < ring.size(); ++k) {
-      edges.push_back({static_cast<int>(k), static_cast<int>(k + 1), ring[k].Inverse() * ring[k + 1], odometry_information});
-    }
+    std::vector<PoseGraphEdge> edges =
+        ChainEdges(ring, DiagonalInformation(options.odometry_sigma_m, options.odometry_sigma_deg * M_PI / 180));
     edges.push_back({0, static_cast<int>(ring.size() - 1), ring[0].Inverse() * world_from_current_loop,
                      DiagonalInformation(options.loop_sigma_m, options.loop_sigma_deg * M_PI / 180)});
     PoseGraphSolverOptions solver;
@@ -87,13 +83,19 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited, const geometry:
   result.world_from_keyframe_after.assign(corrected.begin(), corrected.begin() + static_cast<long>(num_ring_keyframes));
   result.world_from_current = corrected.back();
 
-  result.landmarks_moved = CorrectLandmarks(result, &map->mutable_landmarks());
-  auto& keyframes = map->mutable_keyframes();
-  for (size_t i = 0; i < num_ring_keyframes; ++i) {
-    keyframes[static_cast<size_t>(result.ring_keyframes[i])].world_from_cam = result.world_from_keyframe_after[i];
-  }
+  result.landmarks_moved = ApplyClosing(result, map);
   result.success = true;
   return result;
+}
+
+int ApplyClosing(const ClosingResult& closing, odometry::GlobalMap* map) {
+  LB_CHECK(map != nullptr, "no map");
+  const int moved = CorrectLandmarks(closing, &map->mutable_landmarks());
+  auto& keyframes = map->mutable_keyframes();
+  for (size_t i = 0; i < closing.ring_keyframes.size(); ++i) {
+    keyframes[static_cast<size_t>(closing.ring_keyframes[i])].world_from_cam = closing.world_from_keyframe_after[i];
+  }
+  return moved;
 }
 
 

@@ -38,6 +38,10 @@ ClosingResult CloseLoop(odometry::GlobalMap* map, int revisited_keyframe, const 
                         const geometry::Rigid3d& world_from_current_loop, const ClosingOptions& options,
                         bool current_is_last_keyframe = false);
 
+// Moves the ring's keyframes of `map` to world_from_keyframe_after and re-anchors the map's
+// landmarks with them (CorrectLandmarks); returns how many landmarks moved.
+int ApplyClosing(const ClosingResult& closing, odometry::GlobalMap* map);
+
 // Re-anchors landmarks whose keyframe is in the ring: the point keeps its coordinates in its
 // keyframe's camera frame. Use it on the local map's landmarks too. Returns how many moved.
 int CorrectLandmarks(const ClosingResult& closing, std::vector<odometry::Landmark>* landmarks);

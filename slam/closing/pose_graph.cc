@@ -49,6 +49,16 @@ Eigen::Matrix<double, 6, 1> EdgeResidual(const geometry::Rigid3d& a, const geome
   return r;
 }
 
+std::vector<PoseGraphEdge> ChainEdges(const std::vector<geometry::Rigid3d>& world_from_cam,
+                                      const Eigen::Matrix<double, 6, 6>& information) {
+  std::vector<PoseGraphEdge> edges;
+  for (size_t k = 0; k + 1 < world_from_cam.size(); ++k) {
+    edges.push_back({static_cast<int>(k), static_cast<int>(k + 1), world_from_cam[k].Inverse() * world_from_cam[k + 1],
+                     information});
+  }
+  return edges;
+}
+
 Eigen::Matrix<double, 6, 6> DiagonalInformation(double sigma_translation_m, double sigma_rotation_rad) {
   LB_CHECK(sigma_translation_m > 0 && sigma_rotation_rad > 0, "sigmas must be positive");
   Eigen::Matrix<double, 6, 1> d;

@@ -49,4 +49,9 @@ Eigen::Matrix<double, 6, 1> EdgeResidual(const geometry::Rigid3d& world_from_fro
 // Diagonal information of a relative pose with these standard deviations (m, rad).
 Eigen::Matrix<double, 6, 6> DiagonalInformation(double sigma_translation_m, double sigma_rotation_rad);
 
+// The odometry chain of a pose sequence: edges k -> k+1 measuring the relative poses as they
+// are now, each with `information`.
+std::vector<PoseGraphEdge> ChainEdges(const std::vector<geometry::Rigid3d>& world_from_cam,
+                                      const Eigen::Matrix<double, 6, 6>& information);
+
 }  // namespace loopbench::closing

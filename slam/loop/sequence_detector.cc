@@ -72,7 +72,7 @@ std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const s
   LB_CHECK(p_values.size() == sequences.size() && verified_pairs.size() == sequences.size(), "one value per sequence");
   std::vector<bool> look_alike(sequences.size(), false);
   if (options.look_alike_ratio <= 0) return look_alike;
-  auto passes = [&](size_t s) { return !options.significance.enabled || p_values[s] < options.significance.max_p_value; };
+  auto passes = [&](size_t s) { return options.significance.Accepts(p_values[s]); };
   auto strength = [&](size_t s) { return sequences[s].eta / static_cast<double>(std::max<size_t>(1, sequences[s].pairs.size())); };
   // Sequences come best first (highest eta), so a stronger one has a lower index.
   for (size_t s = 0; s < sequences.size(); ++s) {
@@ -113,7 +113,7 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
   result.look_alike.assign(result.sequences.size(), false);  // decided after the geometry
   for (size_t s = 0; s < result.sequences.size(); ++s) {
     const double p = result.p_values[s];
-    const bool significant = !options.significance.enabled || p < options.significance.max_p_value;
+    const bool significant = options.significance.Accepts(p);
     for (const auto& [i, j] : result.sequences[s].pairs) {
       AppearanceCandidate c;
       c.query_frame = frames[i];

@@ -28,6 +28,9 @@ struct SignificanceOptions {
   // Off: every sequence of FindSequences is accepted (for the ablation).
   bool enabled = true;
 
+  // Whether a sequence with this p-value passes the test (always, when the test is off).
+  bool Accepts(double p_value) const { return !enabled || p_value < max_p_value; }
+
   void Check() const;
 };
 

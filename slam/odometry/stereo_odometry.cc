@@ -326,6 +326,8 @@ FrameResult StereoOdometry::ProcessFrame(int frame_index, std::int64_t timestamp
         std::vector<double> disparities_px;
         if (options_.refine.enabled || options_.window.enabled) {
           RefineLandmarks(left, right, &result, &disparities_px);
+        }
+        if (options_.window.enabled) {
           for (size_t i = 0; i < local_map_.landmarks.size(); ++i) {
             tracked.push_back({local_map_.landmarks[i].id, local_map_.last_px[i], disparities_px[i]});
           }

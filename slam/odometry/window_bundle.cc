@@ -107,6 +107,17 @@ ceres::CostFunction* MakePrior(const Landmark& landmark) {
   return new ceres::NormalPrior(a.topRows(kept), x0);
 }
 
+// The prior of one linearised observation (Linearize at the landmark's current point).
+void AddLinearizationToPrior(const Linearization& linear, Landmark* landmark) {
+  // Gauss-Newton on this one observation about the current point x0: the residual
+  // r(x) ~ r0 + J (x - x0), so its quadratic is (x - x0)^T J^T J (x - x0) + 2 r0^T J (x - x0),
+  // i.e. information J^T J and information vector J^T J x0 - J^T r0.
+  const Eigen::Matrix3d jtj = linear.jacobian.transpose() * linear.jacobian;
+  landmark->prior_information += jtj;
+  landmark->prior_information_vector +=
+      jtj * landmark->point_in_world - linear.jacobian.transpose() * linear.residual;
+}
+
 }  // namespace
 
 void WindowBundleOptions::Check() const {
@@ -144,14 +155,9 @@ nlohmann::json ToJson(const WindowBundleOptions& o) {
 void AddObservationToPrior(const geometry::StereoRig& rig, const geometry::Rigid3d& cam_from_world,
                            const WindowObservation& observation, Landmark* landmark) {
   Linearization linear;
-  if (!Linearize(rig, cam_from_world, observation, landmark->point_in_world, &linear)) return;
-  // Gauss-Newton on this one observation about the current point x0: the residual
-  // r(x) ~ r0 + J (x - x0), so its quadratic is (x - x0)^T J^T J (x - x0) + 2 r0^T J (x - x0),
-  // i.e. information J^T J and information vector J^T J x0 - J^T r0.
-  const Eigen::Matrix3d jtj = linear.jacobian.transpose() * linear.jacobian;
-  landmark->prior_information += jtj;
-  landmark->prior_information_vector +=
-      jtj * landmark->point_in_world - linear.jacobian.transpose() * linear.residual;
+  if (Linearize(rig, cam_from_world, observation, landmark->point_in_world, &linear)) {
+    AddLinearizationToPrior(linear, landmark);
+  }
 }
 
 WindowBundle::WindowBundle(const geometry::StereoRig& rig, const WindowBundleOptions& options)
@@ -174,7 +180,7 @@ void WindowBundle::AddFrame(WindowFrame frame, LocalMap* local) {
       Linearization linear;
       if (!Linearize(rig_, cam_from_world, observation, landmark.point_in_world, &linear)) continue;
       if (linear.residual.squaredNorm() > max_error_sq) continue;
-      AddObservationToPrior(rig_, cam_from_world, observation, &landmark);
+      AddLinearizationToPrior(linear, &landmark);
     }
     frames_.erase(frames_.begin());
   }
@@ -209,7 +215,6 @@ WindowBundleResult WindowBundle::Optimize(LocalMap* local, GlobalMap* global) {
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   const geometry::PinholeCamera& camera = rig_.camera;
-  points.reserve(local->landmarks.size() * 2 + 16);
   std::vector<std::pair<size_t, size_t>> pending;  // (frame, observation) accepted into the problem
   for (size_t f = 0; f < frames_.size(); ++f) {
     const geometry::Rigid3d cam_from_world = frames_[f].world_from_cam.Inverse();

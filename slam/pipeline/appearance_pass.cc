@@ -55,16 +55,10 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
   if (frames.size() < 2) return result;
   result.detection = loop::DetectAppearanceLoops(dataset, vocabulary, loop_options.appearance, frames);
 
-  std::vector<closing::PoseGraphEdge> edges;
-  for (size_t k = 0; k + 1 < keyframes.size(); ++k) {
-    closing::PoseGraphEdge edge;
-    edge.from = static_cast<int>(k);
-    edge.to = static_cast<int>(k + 1);
-    edge.from_from_to = keyframes[k].world_from_cam.Inverse() * keyframes[k + 1].world_from_cam;
-    edge.information =
-        closing::DiagonalInformation(closing_options.odometry_sigma_m, closing_options.odometry_sigma_deg * kDegToRad);
-    edges.push_back(edge);
-  }
+  std::vector<geometry::Rigid3d> before;
+  for (const auto& keyframe : keyframes) before.push_back(keyframe.world_from_cam);
+  std::vector<closing::PoseGraphEdge> edges = closing::ChainEdges(
+      before, closing::DiagonalInformation(closing_options.odometry_sigma_m, closing_options.odometry_sigma_deg * kDegToRad));
   const auto loop_information = closing::DiagonalInformation(loop_options.appearance_loop_sigma_m,
                                                              loop_options.appearance_loop_sigma_deg * kDegToRad);
   for (const loop::AppearanceCandidate& c : result.detection.candidates) {
@@ -83,18 +77,13 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
     if (c.verified) {
       // The query keyframe's pose the loop asks for: the match keyframe's, then match_from_query.
       const geometry::Rigid3d match_from_query = c.query_from_match.Inverse();
-      candidate.world_from_cam_loop = keyframes[static_cast<size_t>(match_keyframe)].world_from_cam * match_from_query;
-      const geometry::Rigid3d& before = keyframes[static_cast<size_t>(query_keyframe)].world_from_cam;
-      candidate.position_jump_m = (candidate.world_from_cam_loop.translation - before.translation).norm();
+      candidate.world_from_cam_loop = before[static_cast<size_t>(match_keyframe)] * match_from_query;
+      const geometry::Rigid3d& query_now = before[static_cast<size_t>(query_keyframe)];
+      candidate.position_jump_m = (candidate.world_from_cam_loop.translation - query_now.translation).norm();
       candidate.rotation_jump_deg =
-          geometry::RotationAngleRad(before.rotation.inverse() * candidate.world_from_cam_loop.rotation) / kDegToRad;
+          geometry::RotationAngleRad(query_now.rotation.inverse() * candidate.world_from_cam_loop.rotation) / kDegToRad;
       if (c.accepted) {
-        closing::PoseGraphEdge edge;
-        edge.from = match_keyframe;
-        edge.to = query_keyframe;
-        edge.from_from_to = match_from_query;
-        edge.information = loop_information;
-        edges.push_back(edge);
+        edges.push_back({match_keyframe, query_keyframe, match_from_query, loop_information});
         ++result.loop_edges;
       }
     }
@@ -102,14 +91,12 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
   }
   if (result.loop_edges == 0 || !closing_options.enabled) return result;
 
-  std::vector<geometry::Rigid3d> before;
-  for (const auto& keyframe : keyframes) before.push_back(keyframe.world_from_cam);
   closing::PoseGraphSolverOptions solver;
   solver.max_iterations = closing_options.max_iterations;
   result.graph = closing::OptimizePoseGraph(before, edges, {0}, solver);
   if (!result.graph.success) return result;
 
-  // Landmarks follow their keyframes: the whole map is one ring for CorrectLandmarks.
+  // Keyframes move and their landmarks follow: the whole map is one ring for ApplyClosing.
   closing::ClosingResult moved;
   moved.success = true;
   moved.method = "pose_graph";
@@ -117,9 +104,7 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
   moved.world_from_keyframe_before = before;
   moved.world_from_keyframe_after = result.graph.world_from_cam;
   moved.world_from_current = result.graph.world_from_cam.back();
-  result.landmarks_moved = closing::CorrectLandmarks(moved, &map->mutable_landmarks());
-  auto& mutable_keyframes = map->mutable_keyframes();
-  for (size_t k = 0; k < mutable_keyframes.size(); ++k) mutable_keyframes[k].world_from_cam = result.graph.world_from_cam[k];
+  result.landmarks_moved = closing::ApplyClosing(moved, map);
   result.closed = true;
   return result;
 }

@@ -57,7 +57,7 @@ int Run(const AppearanceArgs& args) {
     for (const auto& c : result.candidates) {
       if (c.sequence == static_cast<int>(s) && c.verified) ++verified;
     }
-    const bool significant = result.p_values[s] < options.significance.max_p_value || !options.significance.enabled;
+    const bool significant = options.significance.Accepts(result.p_values[s]);
     const bool look_alike = result.look_alike[s];
     accepted += significant && verified > 0 && !look_alike;
     sequences.push_back({{"eta", seq.eta},
