@@ -21,6 +21,7 @@ import re
 import struct
 import subprocess
 import sys
+import warnings
 import zlib
 
 import numpy as np
@@ -154,6 +155,26 @@ def lookup_depth(depth, u):
     return out
 
 
+def neighbour_depth_range(depth, u):
+    """Min and max of the finite depths of the 4 neighbours of sub-pixel u (N x 2); NaN outside the
+    image or without a finite neighbour (eval's CorrespondenceOracle::WithinNeighbourDepths)."""
+    h, w = depth.shape
+    lowest, highest = np.full(len(u), np.nan), np.full(len(u), np.nan)
+    x, y = u[:, 0], u[:, 1]
+    inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
+    if not inside.any():
+        return lowest, highest
+    x0 = np.clip(np.floor(x[inside]).astype(int), 0, max(0, w - 2))
+    y0 = np.clip(np.floor(y[inside]).astype(int), 0, max(0, h - 2))
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    corners = np.stack([depth[y0, x0], depth[y0, x1], depth[y1, x0], depth[y1, x1]], axis=1)
+    corners = np.where(corners > 0, corners, np.nan)
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        lowest[inside], highest[inside] = np.nanmin(corners, axis=1), np.nanmax(corners, axis=1)
+    return lowest, highest
+
+
 def project_truth(ds, i, j, u):
     """u' in frame j of the pixels u (N x 2) of frame i, NaN where u is not visible in j."""
     z = lookup_depth(ds.depth(i), u)
@@ -169,8 +190,12 @@ def project_truth(ds, i, j, u):
     pix = (ds.k @ point_j[front].T).T
     pix = pix[:, :2] / pix[:, 2:3]
     zj = lookup_depth(ds.depth(j), pix)
+    z = point_j[front, 2]
+    lowest, highest = neighbour_depth_range(ds.depth(j), pix)
     with np.errstate(invalid="ignore"):
-        visible = np.isfinite(zj) & (np.abs(point_j[front, 2] - zj) <= depth_tolerance(point_j[front, 2]))
+        visible = np.isfinite(zj) & (np.abs(z - zj) <= depth_tolerance(z))
+        # As eval's oracle: also visible within the neighbours' depth range (edges, oblique walls).
+        visible |= np.isfinite(lowest) & (z >= lowest - depth_tolerance(z)) & (z <= highest + depth_tolerance(z))
     idx = np.flatnonzero(front)[visible]
     out[idx] = pix[visible]
     return out

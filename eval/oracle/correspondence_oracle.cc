@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "slam/io/error.h"
@@ -41,6 +42,25 @@ std::optional<double> CorrespondenceOracle::LookupDepth(const cv::Mat& depth_m, 
   return (1 - ay) * ((1 - ax) * d00 + ax * d01) + ay * ((1 - ax) * d10 + ax * d11);
 }
 
+bool CorrespondenceOracle::WithinNeighbourDepths(const cv::Mat& depth_m, const Eigen::Vector2d& pixel,
+                                                 double expected_m) const {
+  const double x = pixel.x(), y = pixel.y();
+  if (!(x >= 0 && y >= 0 && x <= depth_m.cols - 1 && y <= depth_m.rows - 1)) return false;
+  const int x0 = std::min(static_cast<int>(x), depth_m.cols - 2 < 0 ? 0 : depth_m.cols - 2);
+  const int y0 = std::min(static_cast<int>(y), depth_m.rows - 2 < 0 ? 0 : depth_m.rows - 2);
+  const int x1 = std::min(x0 + 1, depth_m.cols - 1), y1 = std::min(y0 + 1, depth_m.rows - 1);
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
+  for (const double d : {depth_m.at<float>(y0, x0), depth_m.at<float>(y0, x1), depth_m.at<float>(y1, x0),
+                         depth_m.at<float>(y1, x1)}) {
+    if (!std::isfinite(d) || !(d > 0)) continue;
+    lowest = std::min(lowest, d);
+    highest = std::max(highest, d);
+  }
+  if (!(highest >= lowest)) return false;
+  const double tolerance_m = options_.depth_tolerance_rel * expected_m + options_.depth_tolerance_abs_m;
+  return expected_m >= lowest - tolerance_m && expected_m <= highest + tolerance_m;
+}
+
 bool CorrespondenceOracle::SnapIntoImage(Eigen::Vector2d* pixel) const {
   const double max_x = camera_.width_px - 1, max_y = camera_.height_px - 1;
   if (!(pixel->x() >= -kBorderSlackPx && pixel->y() >= -kBorderSlackPx && pixel->x() <= max_x + kBorderSlackPx &&
@@ -65,7 +85,8 @@ Transfer CorrespondenceOracle::TransferPixel(const cv::Mat& depth_i, const geome
   if (!SnapIntoImage(&t.pixel_in_j)) return t;
   t.in_image = true;
   const std::optional<double> z_j = LookupDepth(depth_j, t.pixel_in_j);
-  t.visible = z_j && DepthAgrees(t.depth_in_j_m, *z_j);
+  t.visible = (z_j && DepthAgrees(t.depth_in_j_m, *z_j)) ||
+              WithinNeighbourDepths(depth_j, t.pixel_in_j, t.depth_in_j_m);
   return t;
 }
 

@@ -2,7 +2,12 @@
 // pixel u of frame i with depth Z_i(u) is X = world_from_cam_i * backproject(u, Z); it is visible
 // in frame j at u' = project(cam_j_from_world * X) when u' is inside the image and
 // |z of X in j - Z_j(u')| <= rel * z + abs (0.01 z + 0.01 m), Z_j looked up bilinearly but never
-// across a depth edge. A match (u, v) is correct when u is visible in j and |u' - v| <= eps px.
+// across a depth edge. Where the 4 neighbours of u' disagree (an edge, or a surface seen so
+// obliquely that one pixel spans more depth than the tolerance: corridor walls 10 m away step by
+// 0.4 m per pixel), X is also visible when its depth lies within the neighbours' range widened by
+// the tolerance, because the nearest pixel's depth alone is then up to half a pixel's depth step
+// off and would declare visible surface points occluded. A match (u, v) is correct when u is
+// visible in j and |u' - v| <= eps px.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,6 +48,10 @@ class CorrespondenceOracle {
   // within the tolerance of the nearest (no interpolation across an edge), else the nearest pixel's.
   // nullopt outside the image or where there is no surface.
   std::optional<double> LookupDepth(const cv::Mat& depth_m, const Eigen::Vector2d& pixel) const;
+
+  // True when depth_m_expected lies within [min - tolerance, max + tolerance] of the finite depths
+  // of the 4 neighbours of `pixel` (false outside the image or without a finite neighbour).
+  bool WithinNeighbourDepths(const cv::Mat& depth_m, const Eigen::Vector2d& pixel, double expected_m) const;
 
   // Where pixel `u` of frame i lands in frame j and whether it is visible there. `j_from_i` is
   // cam_j_from_world * world_from_cam_i (pass it precomputed when transferring many pixels).

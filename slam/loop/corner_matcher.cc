@@ -1,12 +1,14 @@
 #include "slam/loop/corner_matcher.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include "slam/io/error.h"
+#include "slam/loop/circle_corroboration.h"
 #include "slam/loop/circle_descriptor.h"
 
 namespace loopbench::loop {
@@ -188,6 +190,7 @@ void Grow(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptio
   const int cell = options.grow_cell_px;
   const int cols = (grey_a.cols + cell - 1) / cell, rows = (grey_a.rows + cell - 1) / cell;
   const double radius_sq = options.grow_radius_px * options.grow_radius_px;
+  size_t first_new = 0;  // matches from here on were added by the previous round
   for (int round = 0; round < options.grow_rounds; ++round) {
     std::vector<std::vector<int>> bins(static_cast<size_t>(cols * rows));
     for (size_t corner = 0; corner < result->corners_a.size(); ++corner) {
@@ -206,6 +209,17 @@ void Grow(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptio
         const std::vector<int>& bin = bins[static_cast<size_t>(cy * cols + cx)];
         if (bin.empty()) continue;
         const cv::Point2d centre((cx + 0.5) * cell, (cy + 0.5) * cell);
+        // After the first round a cell whose neighbourhood gained no match would fit the same
+        // similarity and track the same corners to the same failure: skip it (exact, and most of
+        // the cells of later rounds).
+        if (round > 0) {
+          bool changed = false;
+          for (size_t m = first_new; m < snapshot.size() && !changed; ++m) {
+            const cv::Point2d d = ToD(snapshot[m].a) - centre;
+            changed = d.dot(d) <= radius_sq;
+          }
+          if (!changed) continue;
+        }
         near.clear();
         for (size_t m = 0; m < snapshot.size(); ++m) {
           const cv::Point2d d = ToD(snapshot[m].a) - centre;
@@ -236,6 +250,7 @@ void Grow(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptio
       }
     }
     result->grown += added;
+    first_new = snapshot.size();
     if (added == 0) break;
   }
 }
@@ -262,6 +277,59 @@ void FilterByFundamental(const CornerMatcherOptions& options, CornerMatchResult*
   result->matches = std::move(kept);
 }
 
+// The candidates' corners of image 1 binned into square cells of the triple neighbourhood's
+// size, so that a trial looks at 3 x 3 cells instead of every candidate (trials run in the
+// thousands, candidates in the hundreds).
+class CandidateGrid {
+ public:
+  // cell_px = 0: one cell (the whole image).
+  void Build(const std::vector<int>& candidates, const std::vector<IndexMatch>& initial,
+             const std::vector<cv::Point2f>& corners_a, double cell_px) {
+    cell_px_ = cell_px > 0 ? cell_px : 0;
+    float max_x = 0, max_y = 0;
+    for (const int i : candidates) {
+      const cv::Point2f& p = corners_a[static_cast<size_t>(initial[static_cast<size_t>(i)].a)];
+      max_x = std::max(max_x, p.x);
+      max_y = std::max(max_y, p.y);
+    }
+    cols_ = cell_px_ > 0 ? static_cast<int>(max_x / cell_px_) + 1 : 1;
+    rows_ = cell_px_ > 0 ? static_cast<int>(max_y / cell_px_) + 1 : 1;
+    cells_.assign(static_cast<size_t>(cols_ * rows_), {});
+    for (const int i : candidates) {
+      const cv::Point2f& p = corners_a[static_cast<size_t>(initial[static_cast<size_t>(i)].a)];
+      cells_[static_cast<size_t>(CellY(p.y) * cols_ + CellX(p.x))].push_back(i);
+    }
+  }
+  // Candidates whose cell neighbours the point's cell, in ascending index order (the order the
+  // draws index into, so results do not depend on the binning).
+  void Near(const cv::Point2f& p, std::vector<int>* out) const {
+    out->clear();
+    const int cx = CellX(p.x), cy = CellY(p.y);
+    for (int y = std::max(0, cy - 1); y <= std::min(rows_ - 1, cy + 1); ++y) {
+      for (int x = std::max(0, cx - 1); x <= std::min(cols_ - 1, cx + 1); ++x) {
+        const std::vector<int>& cell = cells_[static_cast<size_t>(y * cols_ + x)];
+        out->insert(out->end(), cell.begin(), cell.end());
+      }
+    }
+    std::sort(out->begin(), out->end());
+  }
+
+ private:
+  int CellX(float x) const { return cell_px_ > 0 ? std::clamp(static_cast<int>(x / cell_px_), 0, cols_ - 1) : 0; }
+  int CellY(float y) const { return cell_px_ > 0 ? std::clamp(static_cast<int>(y / cell_px_), 0, rows_ - 1) : 0; }
+  double cell_px_ = 0;
+  int cols_ = 1, rows_ = 1;
+  std::vector<std::vector<int>> cells_;
+};
+
+// Seconds since `start`, and restarts it: consecutive calls time consecutive stages.
+double Lap(std::chrono::steady_clock::time_point* start) {
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - *start).count();
+  *start = now;
+  return seconds;
+}
+
 }  // namespace
 
 CornerMatcher::CornerMatcher(CornerMatcherOptions options) : options_(std::move(options)) { options_.Check(); }
@@ -278,6 +346,7 @@ CornerMatchResult CornerMatcher::Match(const cv::Mat& image_a, const std::vector
 CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::vector<cv::Point2f>* given_corners_a,
                                            const cv::Mat& image_b) const {
   CornerMatchResult result;
+  auto clock = std::chrono::steady_clock::now();
   const cv::Mat grey_a = ToGrey(image_a), grey_b = ToGrey(image_b);
   // Harris needs its border and a 3x3 neighbourhood; smaller images have no corners.
   const int min_side = 2 * std::max(1, options_.harris.border_px) + 3;
@@ -297,6 +366,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     result.corners_a = detect(grey_a);
   }
   result.corners_b = detect(grey_b);
+  result.timings.corners_s = Lap(&clock);
   if (result.corners_a.size() < 3 || result.corners_b.size() < 3) {
     result.message = "fewer than 3 corners in an image";
     return result;
@@ -310,6 +380,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   result.initial_matches =
       MutualTopKMatches(scores, options_.ncc_candidates, static_cast<float>(options_.ncc_min_score));
   const std::vector<IndexMatch>& initial = result.initial_matches;
+  result.timings.ncc_s = Lap(&clock);
   if (initial.size() < 3) {
     result.message = "fewer than 3 initial NCC matches";
     return result;
@@ -323,6 +394,11 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   std::vector<char> matched_a(result.corners_a.size(), 0);
   std::vector<char> used_b(result.corners_b.size(), 0);
   std::vector<int> candidates;
+  CandidateGrid grid;
+  // Each candidate's partners for a triple, found when it is first drawn and kept until the
+  // candidates change (after an accepted circle): most trials redraw a known first match.
+  std::vector<std::vector<int>> neighbours_of(initial.size());
+  std::vector<char> neighbours_known(initial.size(), 0);
   auto rebuild_candidates = [&] {
     candidates.clear();
     for (size_t i = 0; i < initial.size(); ++i) {
@@ -330,10 +406,14 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
         candidates.push_back(static_cast<int>(i));
       }
     }
+    grid.Build(candidates, initial, result.corners_a, options_.triple_neighbourhood_px);
+    for (std::vector<int>& list : neighbours_of) list.clear();
+    std::fill(neighbours_known.begin(), neighbours_known.end(), 0);
   };
   rebuild_candidates();
-  std::vector<int> neighbours;
-  neighbours.reserve(candidates.size());
+  std::vector<int> near;
+  // For each match so far, the circle pair that made it and its corner of image 1.
+  std::vector<int> match_circle, match_corner;
 
   // Steps 2-6: random triples until the trial budget is spent or no triple is left.
   for (int trial = 0; trial < options_.max_trials && result.descriptor_pairs < options_.max_descriptor_pairs &&
@@ -345,15 +425,19 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     const int first = candidates[Draw(options_.seed, t, 0) % candidates.size()];
     const IndexMatch& first_match = initial[static_cast<size_t>(first)];
     const cv::Point2f& anchor = result.corners_a[static_cast<size_t>(first_match.a)];
-    neighbours.clear();
-    for (const int i : candidates) {
-      // Top-k candidates: one corner may appear in several; a triple needs three distinct corners
-      // on each side.
-      if (initial[static_cast<size_t>(i)].a == first_match.a || initial[static_cast<size_t>(i)].b == first_match.b) {
-        continue;
+    std::vector<int>& neighbours = neighbours_of[static_cast<size_t>(first)];
+    if (!neighbours_known[static_cast<size_t>(first)]) {
+      neighbours_known[static_cast<size_t>(first)] = 1;
+      grid.Near(anchor, &near);
+      for (const int i : near) {
+        // Top-k candidates: one corner may appear in several; a triple needs three distinct
+        // corners on each side.
+        if (initial[static_cast<size_t>(i)].a == first_match.a || initial[static_cast<size_t>(i)].b == first_match.b) {
+          continue;
+        }
+        const cv::Point2f d = result.corners_a[static_cast<size_t>(initial[static_cast<size_t>(i)].a)] - anchor;
+        if (neighbourhood_sq == 0 || d.x * d.x + d.y * d.y <= neighbourhood_sq) neighbours.push_back(i);
       }
-      const cv::Point2f d = result.corners_a[static_cast<size_t>(initial[static_cast<size_t>(i)].a)] - anchor;
-      if (neighbourhood_sq == 0 || d.x * d.x + d.y * d.y <= neighbourhood_sq) neighbours.push_back(i);
     }
     if (neighbours.size() < 2) continue;
     const size_t j = Draw(options_.seed, t, 1) % neighbours.size();
@@ -408,8 +492,11 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     const double distance = cv::norm(descriptor_a, descriptor_b, cv::NORM_L2);
     if (!(distance < options_.descriptor_max_distance)) continue;
 
+    CirclePair pair{*circle_a, *circle_b, {triple[0], triple[1], triple[2]}, distance,
+                    MeanRotationRad(*circle_a, *circle_b, pa, pb)};
+    const double rotation = options_.klt_predict_rotation ? pair.rotation_rad : 0.0;
+
     // Step 5: KLT of the unmatched corners of image 1 inside the accepted circle.
-    CirclePair pair{*circle_a, *circle_b, {triple[0], triple[1], triple[2]}, distance, 0};
     const double region_sq = std::pow(options_.klt_region_scale * circle_a->radius_px, 2);
     std::vector<int> inside;
     for (size_t corner = 0; corner < result.corners_a.size(); ++corner) {
@@ -418,7 +505,6 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       // The triple's corners sit on the boundary; the tolerance keeps them in whatever the rounding.
       if (d.x * d.x + d.y * d.y <= region_sq * (1 + 1e-9) + 1e-6) inside.push_back(static_cast<int>(corner));
     }
-    const double rotation = options_.klt_predict_rotation ? MeanRotationRad(*circle_a, *circle_b, pa, pb) : 0.0;
     for (const Track& track :
          TrackInsideCircle(grey_a, grey_b, *circle_a, *circle_b, rotation,
                            options_.klt_region_scale * circle_a->radius_px, inside, result.corners_a, options_)) {
@@ -427,6 +513,8 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       for (const int m : triple) in_triple |= initial[static_cast<size_t>(m)].a == track.corner;
       result.matches.push_back(
           {result.corners_a[static_cast<size_t>(track.corner)], track.b, in_triple ? MatchOrigin::kCircle : MatchOrigin::kKlt});
+      match_circle.push_back(static_cast<int>(result.circles.size()));
+      match_corner.push_back(track.corner);
       ++pair.num_matches;
     }
     // The triple leaves the candidates even where KLT dropped a corner of it.
@@ -437,13 +525,44 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     result.circles.push_back(pair);
     rebuild_candidates();
   }
+  if (options_.corroborate_circles && result.circles.size() >= 2) {
+    // Drop the circle pairs no other agrees with, and their matches; free their corners for growth.
+    const std::vector<int> kept = CorroboratedCircles(result.circles, {options_.circle_agreement_px,
+                                                                       options_.circle_agreement_fraction});
+    std::vector<int> new_index(result.circles.size(), -1);
+    std::vector<CirclePair> kept_circles;
+    for (const int c : kept) {
+      new_index[static_cast<size_t>(c)] = static_cast<int>(kept_circles.size());
+      kept_circles.push_back(result.circles[static_cast<size_t>(c)]);
+    }
+    std::vector<PointMatch> kept_matches;
+    for (size_t m = 0; m < result.matches.size(); ++m) {
+      if (new_index[static_cast<size_t>(match_circle[m])] >= 0) {
+        kept_matches.push_back(result.matches[m]);
+      } else {
+        matched_a[static_cast<size_t>(match_corner[m])] = 0;
+      }
+    }
+    result.uncorroborated_circles = static_cast<int>(result.circles.size() - kept_circles.size());
+    result.circles = std::move(kept_circles);
+    result.matches = std::move(kept_matches);
+  }
   result.success = !result.circles.empty();
+  result.timings.circles_s = Lap(&clock);
   if (!result.success) {
     result.message = "no circle pair accepted";
     return result;
   }
   Grow(grey_a, grey_b, options_, &matched_a, &result);
+  result.timings.grow_s = Lap(&clock);
   FilterByFundamental(options_, &result);
+  result.timings.filter_s = Lap(&clock);
+  if (static_cast<int>(result.matches.size()) < options_.min_matches) {
+    result.message = "only " + std::to_string(result.matches.size()) + " correspondences, fewer than min_matches (" +
+                     std::to_string(options_.min_matches) + "): unverified";
+    result.matches.clear();
+    result.success = false;
+  }
   return result;
 }
 

@@ -21,12 +21,25 @@ struct CirclePair {
   // Indices into CornerMatchResult::initial_matches of x1, x2, x3.
   int triple[3] = {-1, -1, -1};
   double descriptor_distance = 0;
+  // Mean rotation of the triple about the circle centres (rad): with the radii's ratio and the
+  // centres, the similarity that takes circle a onto circle b.
+  double rotation_rad = 0;
   // Correspondences this circle pair added to `matches`.
   int num_matches = 0;
 };
 
+// Wall time of each stage of one Match call (s), for benchmarks: where the time goes.
+struct CornerMatchTimings {
+  double corners_s = 0;   // grey conversion and Harris on both images
+  double ncc_s = 0;       // patches, NCC matrix, mutual top-k
+  double circles_s = 0;   // triples, angle test, descriptors, KLT inside accepted circles
+  double grow_s = 0;      // growth over the image
+  double filter_s = 0;    // fundamental-matrix filter
+};
+
 struct CornerMatchResult {
-  // True when at least one circle pair was accepted; `message` says why not otherwise.
+  // True when at least one circle pair was accepted and at least min_matches correspondences
+  // remain; `message` says why not otherwise (and `matches` is then empty).
   bool success = false;
   std::string message;
   std::vector<cv::Point2f> corners_a;
@@ -42,9 +55,12 @@ struct CornerMatchResult {
   int trials = 0;
   int angle_tests_passed = 0;
   int descriptor_pairs = 0;
+  // Accepted circle pairs dropped because no other circle agreed with them (their matches too).
+  int uncorroborated_circles = 0;
   // Correspondences added by growth and removed by the fundamental-matrix filter.
   int grown = 0;
   int fundamental_rejected = 0;
+  CornerMatchTimings timings;
 };
 
 class CornerMatcher {

@@ -60,6 +60,11 @@ void CornerMatcherOptions::Check() const {
   if (!(descriptor_max_distance > 0 && descriptor_max_distance <= 2)) {
     fail("descriptor_max_distance", "a distance in (0, 2]");
   }
+  if (!(circle_agreement_px >= 0)) fail("circle_agreement_px", "a distance >= 0");
+  if (!(circle_agreement_fraction >= 0 && circle_agreement_fraction <= 1)) {
+    fail("circle_agreement_fraction", "a fraction in [0, 1]");
+  }
+  if (min_matches < 0) fail("min_matches", "a count >= 0");
   if (max_trials < 0) fail("max_trials", "a count >= 0");
   if (max_descriptor_pairs < 0) fail("max_descriptor_pairs", "a count >= 0");
   if (!(klt_region_scale > 0 && klt_region_scale <= 10)) fail("klt_region_scale", "a factor in (0, 10]");
@@ -95,6 +100,9 @@ CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, cons
   fields.Read("descriptor_radius_px", &options.descriptor_radius_px);
   fields.Read("descriptor_support_scale", &options.descriptor_support_scale);
   fields.Read("descriptor_max_distance", &options.descriptor_max_distance);
+  fields.Read("corroborate_circles", &options.corroborate_circles);
+  fields.Read("circle_agreement_px", &options.circle_agreement_px);
+  fields.Read("circle_agreement_fraction", &options.circle_agreement_fraction);
   fields.Read("max_trials", &options.max_trials);
   fields.Read("max_descriptor_pairs", &options.max_descriptor_pairs);
   fields.Read("klt_region_scale", &options.klt_region_scale);
@@ -105,6 +113,7 @@ CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, cons
   fields.Read("klt_predict_rotation", &options.klt_predict_rotation);
   fields.Read("klt_max_forward_backward_px", &options.klt_max_forward_backward_px);
   fields.Read("klt_min_ncc", &options.klt_min_ncc);
+  fields.Read("min_matches", &options.min_matches);
   fields.Read("seed", &options.seed);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
@@ -132,6 +141,9 @@ nlohmann::json ToJson(const CornerMatcherOptions& options) {
           {"descriptor_radius_px", options.descriptor_radius_px},
           {"descriptor_support_scale", options.descriptor_support_scale},
           {"descriptor_max_distance", options.descriptor_max_distance},
+          {"corroborate_circles", options.corroborate_circles},
+          {"circle_agreement_px", options.circle_agreement_px},
+          {"circle_agreement_fraction", options.circle_agreement_fraction},
           {"max_trials", options.max_trials},
           {"max_descriptor_pairs", options.max_descriptor_pairs},
           {"klt_region_scale", options.klt_region_scale},
@@ -142,6 +154,7 @@ nlohmann::json ToJson(const CornerMatcherOptions& options) {
           {"klt_predict_rotation", options.klt_predict_rotation},
           {"klt_max_forward_backward_px", options.klt_max_forward_backward_px},
           {"klt_min_ncc", options.klt_min_ncc},
+          {"min_matches", options.min_matches},
           {"seed", options.seed}};
 }
 

@@ -53,6 +53,19 @@ struct CornerMatcherOptions {
   // A circle pair is accepted when the Euclidean distance of the unit-norm descriptors is below this.
   double descriptor_max_distance = 0.45;
 
+  // Corroboration (beyond the paper, slam/loop/circle_corroboration.h): with two or more
+  // accepted circle pairs, each pair's similarity predicts where the others' centres land in
+  // image 2; two pairs agree when that misses by at most circle_agreement_px +
+  // circle_agreement_fraction x their distance in image 1 (a similarity is only local under
+  // perspective). The pair whose agreeing set made the most matches is kept with that set; the
+  // rest are dropped with their matches, their corners left to growth. Repeated structure (book
+  // spines on shelves) otherwise yields circle pairs one period off that every other test passes,
+  // and a fundamental matrix fits their tracks together with the true ones (two planar groups
+  // always share one).
+  bool corroborate_circles = true;
+  double circle_agreement_px = 3;
+  double circle_agreement_fraction = 0.1;
+
   // Step 6. Number of random triples drawn before stopping (also stops when fewer than 3
   // candidates remain).
   int max_trials = 3000;
@@ -93,6 +106,11 @@ struct CornerMatcherOptions {
   // Global consistency: a fundamental matrix by RANSAC over all final correspondences (at least
   // 12) with this Sampson distance threshold (px); the rest are dropped (0 = off).
   double fundamental_max_error_px = 1.0;
+
+  // A result with fewer final correspondences than this is reported as a failure without matches:
+  // below 12 the fundamental-matrix filter cannot run, so nothing has checked them globally, and
+  // a handful of tracks from one circle pair is where most wrong matches were (0 = keep all).
+  int min_matches = 12;
 
   // Seed of the triple draws (counter-based hashing of (seed, trial, draw)).
   std::uint64_t seed = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 
 #include "slam/io/error.h"
 
@@ -85,12 +86,16 @@ std::vector<IndexMatch> MutualBestMatches(const cv::Mat& scores, float min_score
 
 namespace {
 
-// The k-th largest value of `values` (the smallest when there are fewer than k).
-float KthLargest(std::vector<float> values, int k) {
-  const size_t n = std::min(values.size(), static_cast<size_t>(k));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n - 1), values.end(),
-                   std::greater<float>());
-  return values[n - 1];
+// Keeps the k largest values seen so far in descending order in top[0..k); top starts at -inf.
+// k is small (a few candidates), so insertion beats any heap.
+inline void InsertTopK(float value, float* top, int k) {
+  if (!(value > top[k - 1])) return;
+  int slot = k - 1;
+  while (slot > 0 && top[slot - 1] < value) {
+    top[slot] = top[slot - 1];
+    --slot;
+  }
+  top[slot] = value;
 }
 
 }  // namespace
@@ -101,18 +106,22 @@ std::vector<IndexMatch> MutualTopKMatches(const cv::Mat& scores, int k, float mi
   std::vector<IndexMatch> matches;
   if (scores.empty()) return matches;
   LB_CHECK(scores.type() == CV_32FC1, "expected CV_32FC1");
+  // The k-th largest score of every row and every column, in one row-major pass (the matrix is
+  // megabytes; a column-wise pass or a copy per row cost more than the GEMM that made it). Fewer
+  // than k values leave -inf, which admits them all.
+  const float lowest = -std::numeric_limits<float>::infinity();
+  std::vector<float> row_top(static_cast<size_t>(k)), col_top(static_cast<size_t>(scores.cols) * k, lowest);
   std::vector<float> row_kth(static_cast<size_t>(scores.rows)), col_kth(static_cast<size_t>(scores.cols));
-  std::vector<float> values;
   for (int i = 0; i < scores.rows; ++i) {
     const float* row = scores.ptr<float>(i);
-    values.assign(row, row + scores.cols);
-    row_kth[static_cast<size_t>(i)] = KthLargest(values, k);
+    std::fill(row_top.begin(), row_top.end(), lowest);
+    for (int j = 0; j < scores.cols; ++j) {
+      InsertTopK(row[j], row_top.data(), k);
+      InsertTopK(row[j], &col_top[static_cast<size_t>(j) * k], k);
+    }
+    row_kth[static_cast<size_t>(i)] = row_top[static_cast<size_t>(k - 1)];
   }
-  for (int j = 0; j < scores.cols; ++j) {
-    values.clear();
-    for (int i = 0; i < scores.rows; ++i) values.push_back(scores.at<float>(i, j));
-    col_kth[static_cast<size_t>(j)] = KthLargest(values, k);
-  }
+  for (int j = 0; j < scores.cols; ++j) col_kth[static_cast<size_t>(j)] = col_top[static_cast<size_t>(j) * k + k - 1];
   std::vector<IndexMatch> row_matches;
   for (int i = 0; i < scores.rows; ++i) {
     const float* row = scores.ptr<float>(i);

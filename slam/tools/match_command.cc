@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <malloc.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -68,6 +69,7 @@ struct Matched {
   std::string message;
   std::string stats;
   double seconds = 0;
+  loop::CornerMatchTimings corner_timings;
 };
 
 Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, const cv::Mat& b) {
@@ -78,6 +80,7 @@ Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, co
     matched.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     matched.matches = std::move(result.matches);
     matched.circles = std::move(result.circles);
+    matched.corner_timings = result.timings;
     matched.message = result.message;
     matched.stats = std::to_string(result.corners_a.size()) + "/" + std::to_string(result.corners_b.size()) +
                     " corners, " + std::to_string(result.initial_matches.size()) + " initial matches, " +
@@ -141,10 +144,29 @@ void WriteVisualisation(const std::filesystem::path& file, const cv::Mat& a, con
   io::WritePngAtomic(file, canvas);
 }
 
+void WriteCirclesCsv(const std::filesystem::path& file, const std::vector<loop::CirclePair>& circles) {
+  const std::filesystem::path temporary = file.string() + ".tmp";
+  {
+    std::ofstream out(temporary);
+    if (!out) throw InputError(file.string(), "", "cannot be written");
+    out << "xa,ya,ra,xb,yb,rb,descriptor_distance,matches\n";
+    char line[256];
+    for (const loop::CirclePair& c : circles) {
+      std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d\n", c.a.centre_px.x, c.a.centre_px.y,
+                    c.a.radius_px, c.b.centre_px.x, c.b.centre_px.y, c.b.radius_px, c.descriptor_distance,
+                    c.num_matches);
+      out << line;
+    }
+    if (!out) throw InputError(file.string(), "", "write failed");
+  }
+  std::filesystem::rename(temporary, file);
+}
+
 struct MatchArgs {
-  std::string image_a, image_b, method = "corner", out, viz, config;
+  std::string image_a, image_b, method = "corner", out, viz, config, circles;
   std::vector<std::string> overrides;
   int repeat = 1;
+  int threads = 1;  // OpenCV's worker threads, as in match-bench
 };
 
 std::function<int()> SetupMatch(CLI::App& sub) {
@@ -154,13 +176,17 @@ std::function<int()> SetupMatch(CLI::App& sub) {
   sub.add_option("--method", args->method, "corner | sift | sift-ransac")->capture_default_str();
   sub.add_option("--out", args->out, "matches CSV: xa,ya,xb,yb,origin (0-based px, pixel centres on integers)")
       ->required();
+  sub.add_option("--circles", args->circles,
+                 "accepted circle pairs CSV (corner): xa,ya,ra,xb,yb,rb,descriptor_distance,matches");
   sub.add_option("--viz", args->viz, "PNG of both images with the matches (and accepted circles)");
   sub.add_option("--config", args->config, "JSON config; reads loop.corner and loop.sift");
   sub.add_option("--set", args->overrides, "dotted.key=value override, e.g. loop.corner.theta_deg=10");
   sub.add_option("--repeat", args->repeat, "run the matching this many times and print the median time")
       ->check(CLI::Range(1, 1000));
+  sub.add_option("--threads", args->threads, "OpenCV threads (default 1, as match-bench)")->check(CLI::Range(1, 256));
   return [args]() {
     const Method method = ParseMethod(args->method);
+    cv::setNumThreads(args->threads);
     const MatchConfig config = ReadMatchConfig(args->config, args->overrides);
     const cv::Mat a = ReadImage(args->image_a), b = ReadImage(args->image_b);
     std::vector<double> seconds;
@@ -171,6 +197,7 @@ std::function<int()> SetupMatch(CLI::App& sub) {
     }
     std::sort(seconds.begin(), seconds.end());
     WriteMatchesCsv(args->out, matched.matches);
+    if (!args->circles.empty()) WriteCirclesCsv(args->circles, matched.circles);
     if (!args->viz.empty()) WriteVisualisation(args->viz, a, b, matched);
     std::printf("%s: %zu matches, %zu circles (%s)%s%s\nmatching time: %.3f ms\n", args->method.c_str(),
                 matched.matches.size(), matched.circles.size(), matched.stats.c_str(),
@@ -184,6 +211,9 @@ struct BenchArgs {
   std::string config;
   std::vector<std::string> overrides;
   int repeat = 5;
+  // OpenCV's worker threads for both methods. One by default: the paper's comparison is per core,
+  // and on a small machine SIFT's parallel loops and the matcher's many small ones gain unequally.
+  int threads = 1;
 };
 
 // Both methods on the same pairs, interleaved pair by pair so both see the same machine load;
@@ -194,12 +224,22 @@ std::function<int()> SetupBench(CLI::App& sub) {
   sub.add_option("--config", args->config, "JSON config; reads loop.corner and loop.sift");
   sub.add_option("--set", args->overrides, "dotted.key=value override");
   sub.add_option("--repeat", args->repeat, "runs per pair and method (median taken)")->check(CLI::Range(1, 1000));
+  sub.add_option("--threads", args->threads, "OpenCV threads for both methods (default 1)")->check(CLI::Range(1, 256));
   return [args]() {
     if (args->images.size() % 2 != 0) throw InputError("images", "", "expected an even number of images (pairs)");
+    cv::setNumThreads(args->threads);
+    // Steady-state memory for both methods: glibc otherwise returns large buffers to the kernel
+    // after each call and the next call page-faults them back in. On a virtual machine those
+    // faults cost more than SIFT's arithmetic, and how many a method pays depends on what ran
+    // before it (SIFT measured 21 ms or 105 ms per pair on the same pairs, by interleaving alone).
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    std::printf("OpenCV threads: %d; memory kept between runs\n", args->threads);
     const MatchConfig config = ReadMatchConfig(args->config, args->overrides);
     const Method methods[] = {Method::kCorner, Method::kSift};
     double total_s[2] = {0, 0};
     size_t total_matches[2] = {0, 0};
+    loop::CornerMatchTimings stage_total_s;  // sum over all corner runs
     for (size_t p = 0; p < args->images.size(); p += 2) {
       const cv::Mat a = ReadImage(args->images[p]), b = ReadImage(args->images[p + 1]);
       std::vector<double> seconds[2];
@@ -209,6 +249,13 @@ std::function<int()> SetupBench(CLI::App& sub) {
           const Matched matched = RunMethod(methods[m], config, a, b);
           seconds[m].push_back(matched.seconds);
           matches[m] = matched.matches.size();
+          if (m == 0) {
+            stage_total_s.corners_s += matched.corner_timings.corners_s;
+            stage_total_s.ncc_s += matched.corner_timings.ncc_s;
+            stage_total_s.circles_s += matched.corner_timings.circles_s;
+            stage_total_s.grow_s += matched.corner_timings.grow_s;
+            stage_total_s.filter_s += matched.corner_timings.filter_s;
+          }
         }
       }
       double median[2];
@@ -222,6 +269,11 @@ std::function<int()> SetupBench(CLI::App& sub) {
                   a.cols, a.rows, 1e3 * median[0], matches[0], 1e3 * median[1], matches[1], median[0] / median[1]);
     }
     const double pairs = static_cast<double>(args->images.size() / 2);
+    const double runs = pairs * args->repeat;
+    std::printf("corner stages, mean per pair: corners %.3f ms, ncc %.3f ms, circles %.3f ms, grow %.3f ms, filter %.3f ms\n",
+                1e3 * stage_total_s.corners_s / runs, 1e3 * stage_total_s.ncc_s / runs,
+                1e3 * stage_total_s.circles_s / runs, 1e3 * stage_total_s.grow_s / runs,
+                1e3 * stage_total_s.filter_s / runs);
     std::printf("mean per pair: corner %.3f ms, sift %.3f ms; time ratio corner/sift = %.4f\n", 1e3 * total_s[0] / pairs,
                 1e3 * total_s[1] / pairs, total_s[0] / total_s[1]);
     return 0;

@@ -64,6 +64,48 @@ TEST(CorrespondenceOracle, ReproducesExactCorrespondencesOfAPlanePair) {
   EXPECT_GT(outside, 10);  // the pair's views only partly overlap
 }
 
+// Exact z-depth of the wall x = 1 seen from `world_from_cam` (inf where a ray misses it).
+cv::Mat WallDepth(const geometry::Rigid3d& world_from_cam) {
+  cv::Mat depth(kCamera.height_px, kCamera.width_px, CV_32FC1);
+  for (int y = 0; y < depth.rows; ++y) {
+    for (int x = 0; x < depth.cols; ++x) {
+      const Eigen::Vector3d ray_in_world = world_from_cam.rotation * kCamera.RayDirection(Eigen::Vector2d(x, y));
+      const double t = (1.0 - world_from_cam.translation.x()) / ray_in_world.x();
+      depth.at<float>(y, x) = t > 0 ? static_cast<float>(t) : std::numeric_limits<float>::infinity();
+    }
+  }
+  return depth;
+}
+
+TEST(CorrespondenceOracle, AnObliqueWallStaysVisibleWherePixelsStepByMoreThanTheTolerance) {
+  // A wall seen almost edge-on: near the image centre one pixel spans metres of depth, far more
+  // than 0.01 z + 0.01 m, so the nearest pixel's depth alone would call visible points occluded.
+  const CorrespondenceOracle oracle(kCamera, {});
+  const geometry::Rigid3d pose_j(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.0, 0.1, 0.7));
+  const OracleFrame i{WallDepth(geometry::Rigid3d()), geometry::Rigid3d()};
+  const OracleFrame j{WallDepth(pose_j), pose_j};
+  int tested = 0, steep = 0;
+  for (int y = 4; y < 44; y += 2) {
+    for (int x = 36; x < 60; ++x) {
+      // At pixel centres of i (where corners are), so the source depth is exact; its sub-pixel
+      // position lands in j between pixels.
+      const Eigen::Vector2d u(x, y);
+      const Transfer t = oracle.TransferPixel(i, j, u);
+      ASSERT_TRUE(t.source_valid);
+      const Eigen::Vector3d on_wall = kCamera.Backproject(u, 1.0 / kCamera.RayDirection(u).x());
+      const std::optional<Eigen::Vector2d> e = kCamera.Project(pose_j.Inverse() * on_wall);
+      if (!e || !kCamera.Contains(*e) || !t.in_image) continue;
+      ++tested;
+      const int ex = static_cast<int>(e->x()), ey = static_cast<int>(e->y());
+      const double step_m = std::abs(j.depth_m.at<float>(ey, ex + 1) - j.depth_m.at<float>(ey, ex));
+      steep += step_m > 0.01 * t.depth_in_j_m + 0.01;
+      EXPECT_TRUE(t.visible) << x << "," << y;
+    }
+  }
+  EXPECT_GT(tested, 100);
+  EXPECT_GT(steep, 20);  // the case the neighbourhood test is for does occur
+}
+
 TEST(CorrespondenceOracle, DepthTestRejectsOccludedPixels) {
   const CorrespondenceOracle oracle(kCamera, {});
   const cv::Rect occluder(20, 10, 16, 16);

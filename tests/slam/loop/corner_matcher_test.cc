@@ -64,6 +64,22 @@ TEST(CornerMatcher, IdenticalImagesMatchInPlace) {
   for (const PointMatch& m : result.matches) EXPECT_LT(cv::norm(m.a - m.b), 0.1);
 }
 
+TEST(CornerMatcher, FewerMatchesThanMinMatchesAreAFailureWithoutMatches) {
+  const cv::Mat a = testing::TexturedImage(160, 120, 5);
+  CornerMatcherOptions options;
+  options.min_matches = 0;
+  const CornerMatchResult all = CornerMatcher(options).Match(a, a);
+  ASSERT_TRUE(all.success);
+  ASSERT_GE(all.matches.size(), 30u);
+  options.min_matches = static_cast<int>(all.matches.size()) + 1;
+  const CornerMatchResult too_few = CornerMatcher(options).Match(a, a);
+  EXPECT_FALSE(too_few.success);
+  EXPECT_TRUE(too_few.matches.empty());
+  EXPECT_NE(too_few.message.find("min_matches"), std::string::npos) << too_few.message;
+  options.min_matches = static_cast<int>(all.matches.size());
+  EXPECT_TRUE(CornerMatcher(options).Match(a, a).success);
+}
+
 TEST(CornerMatcher, NeverFailsOnDegenerateImages) {
   const CornerMatcher matcher{CornerMatcherOptions{}};
   const cv::Mat flat(240, 320, CV_8UC1, cv::Scalar(128));
