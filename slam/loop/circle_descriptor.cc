@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "slam/io/error.h"
+#include "slam/loop/fast_atan2.h"
 
 namespace loopbench::loop {
 namespace {
@@ -72,7 +74,7 @@ double DominantOrientationRad(const ImagePyramid& pyramid, const Circle& circle,
       const double gx = patch.at<float>(v, u + 1) - patch.at<float>(v, u - 1);
       const double gy = patch.at<float>(v + 1, u) - patch.at<float>(v - 1, u);
       const double weight = std::exp(-(du * du + dv * dv) / (2 * sigma * sigma));
-      double bin = std::atan2(gy, gx) / (2 * M_PI) * kHistogramBins;
+      double bin = FastAtan2(gy, gx) / (2 * M_PI) * kHistogramBins;
       if (bin < 0) bin += kHistogramBins;
       histogram[static_cast<int>(bin) % kHistogramBins] += weight * std::sqrt(gx * gx + gy * gy);
     }
@@ -101,6 +103,9 @@ cv::Mat CircleSiftDescriptor(const ImagePyramid& pyramid, const Circle& circle, 
   const double radius = HalfWindow(options);
   const double sigma = radius;
   float histogram[kCells * kCells * kOrientationBins] = {};
+  // The Gaussian weight is separable: one exp per row and column instead of one per pixel.
+  std::vector<double> weight_1d(static_cast<size_t>(patch.cols));
+  for (int k = 0; k < patch.cols; ++k) weight_1d[static_cast<size_t>(k)] = std::exp(-(k - half) * (k - half) / (2 * sigma * sigma));
   for (int v = 1; v < patch.rows - 1; ++v) {
     for (int u = 1; u < patch.cols - 1; ++u) {
       const double du = u - half, dv = v - half;
@@ -110,8 +115,9 @@ cv::Mat CircleSiftDescriptor(const ImagePyramid& pyramid, const Circle& circle, 
       if (cx <= -1 || cx >= kCells || cy <= -1 || cy >= kCells) continue;
       const double gx = patch.at<float>(v, u + 1) - patch.at<float>(v, u - 1);
       const double gy = patch.at<float>(v + 1, u) - patch.at<float>(v - 1, u);
-      const double magnitude = std::sqrt(gx * gx + gy * gy) * std::exp(-(du * du + dv * dv) / (2 * sigma * sigma));
-      double co = std::atan2(gy, gx) / (2 * M_PI) * kOrientationBins;
+      const double magnitude =
+          std::sqrt(gx * gx + gy * gy) * weight_1d[static_cast<size_t>(u)] * weight_1d[static_cast<size_t>(v)];
+      double co = FastAtan2(gy, gx) / (2 * M_PI) * kOrientationBins;
       if (co < 0) co += kOrientationBins;
       const int x0 = static_cast<int>(std::floor(cx)), y0 = static_cast<int>(std::floor(cy));
       const int o0 = static_cast<int>(std::floor(co));

@@ -111,11 +111,16 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
                                   options.klt_epsilon_px);
   std::vector<uchar> status_forward, status_backward;
   std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(patch_a, patch_b, start, forward, status_forward, error, window, options.klt_pyramid_levels,
-                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  // Both patches' pyramids once, for the forward and the backward pass (each pass would otherwise
+  // build both again: on patches this small the pyramids cost more than the tracking).
+  std::vector<cv::Mat> pyramid_a, pyramid_b;
+  const int levels = std::min(cv::buildOpticalFlowPyramid(patch_a, pyramid_a, window, options.klt_pyramid_levels),
+                              cv::buildOpticalFlowPyramid(patch_b, pyramid_b, window, options.klt_pyramid_levels));
+  cv::calcOpticalFlowPyrLK(pyramid_a, pyramid_b, start, forward, status_forward, error, window, levels, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
   backward = forward;
-  cv::calcOpticalFlowPyrLK(patch_b, patch_a, forward, backward, status_backward, error, window,
-                           options.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(pyramid_b, pyramid_a, forward, backward, status_backward, error, window, levels, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
 
   const int ncc_half = options.ncc_window_px / 2;
   const cv::Size ncc_size(options.ncc_window_px, options.ncc_window_px);
