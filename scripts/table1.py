@@ -144,7 +144,8 @@ def lookup_depth(depth, u):
     fx, fy = xi - x0, yi - y0
     d00, d10, d01, d11 = depth[y0, x0], depth[y0, x1], depth[y1, x0], depth[y1, x1]
     corners = np.stack([d00, d10, d01, d11], axis=1)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN neighbourhoods (no surface) stay NaN
         spread = np.nanmax(corners, axis=1) - np.nanmin(corners, axis=1)
         bilinear = (d00 * (1 - fx) * (1 - fy) + d10 * fx * (1 - fy) + d01 * (1 - fx) * fy + d11 * fx * fy)
         nearest = depth[np.clip(np.rint(yi).astype(int), 0, h - 1), np.clip(np.rint(xi).astype(int), 0, w - 1)]
@@ -267,7 +268,9 @@ def run_match(tools, method, image_a, image_b, out_csv, overrides, repeat):
         cmd += ["--set", o]
     text = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     ms = float(re.search(r"matching time: ([0-9.]+) ms", text).group(1))
-    data = np.loadtxt(out_csv, delimiter=",", skiprows=1, usecols=(0, 1, 2, 3), ndmin=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # a CSV with no matches is a header only
+        data = np.loadtxt(out_csv, delimiter=",", skiprows=1, usecols=(0, 1, 2, 3), ndmin=2)
     return data.reshape(-1, 4), ms
 
 

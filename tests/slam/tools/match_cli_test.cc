@@ -1,0 +1,85 @@
+// loopbench-slam match and match-bench end to end: the files they write and what they print.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "slam/io/image_io.h"
+#include "tests/slam/loop/synthetic_images.h"
+#include "tests/testing/paths.h"
+#include "tests/testing/run_tool.h"
+
+namespace loopbench::slam {
+namespace {
+
+namespace fs = std::filesystem;
+using loopbench::testing::BinaryDir;
+using loopbench::testing::ScratchDir;
+
+testing::CommandResult RunSlam(const std::string& arguments, const fs::path& scratch) {
+  return testing::RunTool(BinaryDir() / "slam" / "loopbench-slam", arguments, scratch);
+}
+
+std::vector<std::string> Lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// A textured image and the same turned by 10 degrees and scaled by 1.1.
+void WritePair(const fs::path& folder) {
+  const cv::Mat a = loop::testing::TexturedImage(320, 240, 7);
+  io::WritePngAtomic(folder / "a.png", a);
+  io::WritePngAtomic(folder / "b.png", loop::testing::Warp(a, loop::testing::ViewChange(320, 240, 10, 1.1, 0)));
+}
+
+TEST(MatchCli, WritesMatchesCirclesAndAPictureAndPrintsTheTime) {
+  ScratchDir scratch;
+  WritePair(scratch.path());
+  const fs::path folder = scratch.path();
+  const auto result = RunSlam("match " + (folder / "a.png").string() + " " + (folder / "b.png").string() +
+                                  " --method corner --out " + (folder / "m.csv").string() + " --circles " +
+                                  (folder / "c.csv").string() + " --viz " + (folder / "v.png").string(),
+                              folder);
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("matching time: "), std::string::npos) << result.out;
+  const std::vector<std::string> matches = Lines(folder / "m.csv");
+  ASSERT_GE(matches.size(), 13u);  // header + at least min_matches (12)
+  EXPECT_EQ(matches[0], "xa,ya,xb,yb,origin");
+  const std::vector<std::string> circles = Lines(folder / "c.csv");
+  ASSERT_GE(circles.size(), 2u);
+  EXPECT_EQ(circles[0], "xa,ya,ra,xb,yb,rb,descriptor_distance,matches");
+  int from_circles = 0;
+  for (size_t k = 1; k < circles.size(); ++k) {
+    double xa, ya, ra, xb, yb, rb, distance;
+    int n = 0;
+    ASSERT_EQ(std::sscanf(circles[k].c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d", &xa, &ya, &ra, &xb, &yb, &rb, &distance, &n), 8)
+        << circles[k];
+    EXPECT_GT(rb / ra, 0.9);  // the view scales by 1.1 (radii of small circles are noisy)
+    EXPECT_LT(rb / ra, 1.4);
+    from_circles += n;
+  }
+  // Circle tracks are part of the matches; growth adds the rest.
+  EXPECT_LE(from_circles, static_cast<int>(matches.size()) - 1);
+  EXPECT_GT(fs::file_size(folder / "v.png"), 1000u);
+}
+
+TEST(MatchCli, BenchTimesBothMethodsOnOneThreadAndPrintsTheRatio) {
+  ScratchDir scratch;
+  WritePair(scratch.path());
+  const fs::path a = scratch.path() / "a.png", b = scratch.path() / "b.png";
+  const auto result = RunSlam("match-bench --repeat 1 " + a.string() + " " + b.string() + " " + b.string() + " " + a.string(),
+                              scratch.path());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("OpenCV threads: 1"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("pair 1 (320x240)"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("corner stages, mean per pair: corners "), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("time ratio corner/sift = "), std::string::npos) << result.out;
+  // An odd number of images is bad input: one line, exit 2.
+  const auto odd = RunSlam("match-bench " + a.string(), scratch.path());
+  EXPECT_EQ(odd.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace loopbench::slam
