@@ -9,8 +9,9 @@ namespace {
 constexpr const char* kPath = "loop.corner";
 
 // features::ReadHarrisOptions starts from the odometry's defaults: lay the given keys over the
-// matcher's own defaults first (unknown keys still fail there).
-features::HarrisOptions ReadMatcherHarris(const nlohmann::json& object, const std::string& source);
+// matcher's own defaults (`base`) first (unknown keys still fail there).
+features::HarrisOptions ReadMatcherHarris(const nlohmann::json& object, const std::string& source,
+                                          const features::HarrisOptions& base);
 
 }  // namespace
 
@@ -23,10 +24,11 @@ features::HarrisOptions MatcherHarrisDefaults() {
 }
 
 namespace {
-features::HarrisOptions ReadMatcherHarris(const nlohmann::json& object, const std::string& source) {
-  if (object.is_null()) return MatcherHarrisDefaults();
+features::HarrisOptions ReadMatcherHarris(const nlohmann::json& object, const std::string& source,
+                                          const features::HarrisOptions& base) {
+  if (object.is_null()) return base;
   if (!object.is_object()) throw InputError(source, std::string(kPath) + ".harris", "expected an object");
-  nlohmann::json merged = features::ToJson(MatcherHarrisDefaults());
+  nlohmann::json merged = features::ToJson(base);
   merged.update(object);
   return features::ReadHarrisOptions(merged, source);
 }
@@ -77,10 +79,15 @@ void CornerMatcherOptions::Check() const {
 }
 
 CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, const std::string& source) {
-  CornerMatcherOptions options;
+  return ReadCornerMatcherOptions(object, source, CornerMatcherOptions{});
+}
+
+CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, const std::string& source,
+                                              const CornerMatcherOptions& base) {
+  CornerMatcherOptions options = base;
   if (object.is_null()) return options;
   io::JsonFields fields(object, kPath, source);
-  options.harris = ReadMatcherHarris(fields.Child("harris"), source);
+  options.harris = ReadMatcherHarris(fields.Child("harris"), source, base.harris);
   fields.Read("ncc_window_px", &options.ncc_window_px);
   fields.Read("ncc_min_score", &options.ncc_min_score);
   fields.Read("ncc_candidates", &options.ncc_candidates);

@@ -121,6 +121,9 @@ struct CornerMatcherOptions {
 
 // Reads the object at "loop.corner" (null keeps the defaults; unknown keys are errors) and checks it.
 CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, const std::string& source);
+// The same over other defaults (`base` for every absent key).
+CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, const std::string& source,
+                                              const CornerMatcherOptions& base);
 nlohmann::json ToJson(const CornerMatcherOptions& options);
 
 }  // namespace loopbench::loop

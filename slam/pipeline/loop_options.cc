@@ -39,6 +39,12 @@ void LoopOptions::Check() const {
   localize.Check();
 }
 
+loop::CornerMatcherOptions VerifierMatcherDefaults() {
+  loop::CornerMatcherOptions options;
+  options.corroborate_circles = false;
+  return options;
+}
+
 LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& source) {
   LoopOptions options;
   if (object.is_null()) return options;
@@ -66,7 +72,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   options.appearance = loop::ReadSequenceDetectorOptions(fields.Child("appearance"), source);
   options.voting = loop::ReadVoteOptions(fields.Child("vote"), source);
   options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source);
-  options.corner = loop::ReadCornerMatcherOptions(fields.Child("corner"), source);
+  options.corner = loop::ReadCornerMatcherOptions(fields.Child("corner"), source, VerifierMatcherDefaults());
   options.localize = loop::ReadLocalizeOptions(fields.Child("localize"), source);
   fields.Finish();
   io::CheckOptionsFrom(options, source);

@@ -14,6 +14,9 @@
 
 namespace loopbench::pipeline {
 
+// loop::CornerMatcherOptions as the loop verifier uses it by default (see LoopOptions::corner).
+loop::CornerMatcherOptions VerifierMatcherDefaults();
+
 struct LoopOptions {
   // Keyframe voting (seed 000 eq. 8-9) + verification + closing, online. false = odometry only.
   bool vote_enabled = true;
@@ -78,7 +81,11 @@ struct LoopOptions {
   loop::SequenceDetectorOptions appearance;  // "loop.appearance", as for `loopbench-slam appearance`
   loop::VoteOptions voting;             // "loop.vote"
   loop::VerifyOptions verify;           // "loop.verify"
-  loop::CornerMatcherOptions corner;    // "loop.corner"
+  // "loop.corner": the matcher's defaults except corroborate_circles = false. Here P3P in RANSAC
+  // against the keyframe's 3-D landmarks checks every correspondence, a test that planar groups
+  // cannot fool, and dropping uncorroborated circle pairs only cost correct loops (office 5 laps:
+  // voting recall 44.1 % without, 41.9 % with).
+  loop::CornerMatcherOptions corner = VerifierMatcherDefaults();
   loop::LocalizeOptions localize;       // "loop.localize"
 
   void Check() const;

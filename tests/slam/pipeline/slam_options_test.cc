@@ -29,6 +29,12 @@ TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   EXPECT_DOUBLE_EQ(options.loop.voting.min_age_s, 3.0);
   EXPECT_FALSE(options.loop.verify.guided_klt);
   EXPECT_DOUBLE_EQ(options.loop.corner.theta_deg, 20.0);
+  // The verifier's matcher keeps its own default beside a given key (P3P checks its matches).
+  EXPECT_FALSE(options.loop.corner.corroborate_circles);
+  EXPECT_TRUE(loop::CornerMatcherOptions{}.corroborate_circles);
+  EXPECT_FALSE(ReadSlamOptions(nlohmann::json::object(), "run.json").loop.corner.corroborate_circles);
+  EXPECT_TRUE(ReadSlamOptions({{"loop", {{"corner", {{"corroborate_circles", true}}}}}}, "run.json")
+                  .loop.corner.corroborate_circles);
   EXPECT_EQ(options.closing.method, "pose_graph");
   EXPECT_FALSE(options.closing.enabled);
   // The effective config reads back to the same options.
