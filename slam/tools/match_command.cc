@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <malloc.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "slam/io/error.h"
+#include "slam/io/file_bytes.h"
 #include "slam/io/image_io.h"
 #include "slam/io/json_file.h"
 #include "slam/loop/corner_matcher.h"
@@ -98,20 +98,15 @@ Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, co
   return matched;
 }
 
+// Written atomically (io::WriteFileAtomic): nothing at `file` until it is complete.
 void WriteMatchesCsv(const std::filesystem::path& file, const std::vector<loop::PointMatch>& matches) {
-  const std::filesystem::path temporary = file.string() + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out) throw InputError(file.string(), "", "cannot be written");
-    out << "xa,ya,xb,yb,origin\n";
-    char line[160];
-    for (const loop::PointMatch& m : matches) {
-      std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%s\n", m.a.x, m.a.y, m.b.x, m.b.y, loop::OriginName(m.origin));
-      out << line;
-    }
-    if (!out) throw InputError(file.string(), "", "write failed");
+  std::string text = "xa,ya,xb,yb,origin\n";
+  char line[160];
+  for (const loop::PointMatch& m : matches) {
+    std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%s\n", m.a.x, m.a.y, m.b.x, m.b.y, loop::OriginName(m.origin));
+    text += line;
   }
-  std::filesystem::rename(temporary, file);
+  io::WriteFileAtomic(file, text);
 }
 
 // Both images side by side, lines per match coloured by origin, accepted circles drawn.
@@ -145,21 +140,14 @@ void WriteVisualisation(const std::filesystem::path& file, const cv::Mat& a, con
 }
 
 void WriteCirclesCsv(const std::filesystem::path& file, const std::vector<loop::CirclePair>& circles) {
-  const std::filesystem::path temporary = file.string() + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out) throw InputError(file.string(), "", "cannot be written");
-    out << "xa,ya,ra,xb,yb,rb,descriptor_distance,matches\n";
-    char line[256];
-    for (const loop::CirclePair& c : circles) {
-      std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d\n", c.a.centre_px.x, c.a.centre_px.y,
-                    c.a.radius_px, c.b.centre_px.x, c.b.centre_px.y, c.b.radius_px, c.descriptor_distance,
-                    c.num_matches);
-      out << line;
-    }
-    if (!out) throw InputError(file.string(), "", "write failed");
+  std::string text = "xa,ya,ra,xb,yb,rb,descriptor_distance,matches\n";
+  char line[256];
+  for (const loop::CirclePair& c : circles) {
+    std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%d\n", c.a.centre_px.x, c.a.centre_px.y,
+                  c.a.radius_px, c.b.centre_px.x, c.b.centre_px.y, c.b.radius_px, c.descriptor_distance, c.num_matches);
+    text += line;
   }
-  std::filesystem::rename(temporary, file);
+  io::WriteFileAtomic(file, text);
 }
 
 struct MatchArgs {
