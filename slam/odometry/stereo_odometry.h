@@ -26,8 +26,10 @@ struct KeyframeOptions {
   // Seed 000's first criterion: keep tracking while the RANSAC inliers number at least this.
   int min_inliers = 80;
   // Seed 000's second criterion: keep tracking while the spread of the tracked inliers
-  // (SpatialSpread: RMS distance from their centroid / image diagonal) is at least this.
-  double min_spread = 0.15;
+  // (SpatialSpread: RMS distance from their centroid / image diagonal) is at least this. 0.20
+  // rather than 0.15: a new keyframe as soon as the inliers bunch up (office 5 laps, with the
+  // keep threshold below: KITTI drift 1.31 % median over RANSAC seeds 1-4, against 1.79 %).
+  double min_spread = 0.20;
   // A new local map with fewer landmarks than this cannot be tracked reliably; tracking is
   // reported lost at the next frame rather than guessed.
   int min_landmarks = 20;
@@ -43,7 +45,9 @@ struct KeyframeOptions {
   // pose is below this (px), even when it is not one of the pose's inliers (the pose uses the
   // tighter odometry.pose.max_reprojection_px): a landmark is not lost for one noisy track, and
   // long-lived landmarks are what the multi-frame refinement averages. 0 = keep inliers only.
-  double max_keep_reprojection_px = 2.0;
+  // 5 px rather than 2: landmarks live longer across keyframes, so a new local map inherits less
+  // of the keyframe's pose error (office 5 laps, 1 m KITTI segments 2.9 % -> 2.3 %).
+  double max_keep_reprojection_px = 5.0;
 
   void Check() const;
 };
