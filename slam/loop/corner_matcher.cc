@@ -327,6 +327,34 @@ class CandidateGrid {
   std::vector<std::vector<int>> cells_;
 };
 
+// Drops the circle pairs that no other agrees with (CorroboratedCircles), and their matches;
+// their corners of image 1 are free again for growth. match_circle / match_corner: for each
+// match, the circle pair that made it and its corner.
+void DropUncorroboratedCircles(const CornerMatcherOptions& options, const std::vector<int>& match_circle,
+                               const std::vector<int>& match_corner, std::vector<char>* matched_a,
+                               CornerMatchResult* result) {
+  if (result->circles.size() < 2) return;
+  const std::vector<int> kept =
+      CorroboratedCircles(result->circles, {options.circle_agreement_px, options.circle_agreement_fraction});
+  std::vector<int> new_index(result->circles.size(), -1);
+  std::vector<CirclePair> kept_circles;
+  for (const int c : kept) {
+    new_index[static_cast<size_t>(c)] = static_cast<int>(kept_circles.size());
+    kept_circles.push_back(result->circles[static_cast<size_t>(c)]);
+  }
+  std::vector<PointMatch> kept_matches;
+  for (size_t m = 0; m < result->matches.size(); ++m) {
+    if (new_index[static_cast<size_t>(match_circle[m])] >= 0) {
+      kept_matches.push_back(result->matches[m]);
+    } else {
+      (*matched_a)[static_cast<size_t>(match_corner[m])] = 0;
+    }
+  }
+  result->uncorroborated_circles = static_cast<int>(result->circles.size() - kept_circles.size());
+  result->circles = std::move(kept_circles);
+  result->matches = std::move(kept_matches);
+}
+
 // Seconds since `start`, and restarts it: consecutive calls time consecutive stages.
 double Lap(std::chrono::steady_clock::time_point* start) {
   const auto now = std::chrono::steady_clock::now();
@@ -530,28 +558,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     result.circles.push_back(pair);
     rebuild_candidates();
   }
-  if (options_.corroborate_circles && result.circles.size() >= 2) {
-    // Drop the circle pairs no other agrees with, and their matches; free their corners for growth.
-    const std::vector<int> kept = CorroboratedCircles(result.circles, {options_.circle_agreement_px,
-                                                                       options_.circle_agreement_fraction});
-    std::vector<int> new_index(result.circles.size(), -1);
-    std::vector<CirclePair> kept_circles;
-    for (const int c : kept) {
-      new_index[static_cast<size_t>(c)] = static_cast<int>(kept_circles.size());
-      kept_circles.push_back(result.circles[static_cast<size_t>(c)]);
-    }
-    std::vector<PointMatch> kept_matches;
-    for (size_t m = 0; m < result.matches.size(); ++m) {
-      if (new_index[static_cast<size_t>(match_circle[m])] >= 0) {
-        kept_matches.push_back(result.matches[m]);
-      } else {
-        matched_a[static_cast<size_t>(match_corner[m])] = 0;
-      }
-    }
-    result.uncorroborated_circles = static_cast<int>(result.circles.size() - kept_circles.size());
-    result.circles = std::move(kept_circles);
-    result.matches = std::move(kept_matches);
-  }
+  if (options_.corroborate_circles) DropUncorroboratedCircles(options_, match_circle, match_corner, &matched_a, &result);
   result.success = !result.circles.empty();
   result.timings.circles_s = Lap(&clock);
   if (!result.success) {
