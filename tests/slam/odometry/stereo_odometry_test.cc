@@ -77,7 +77,9 @@ TEST(StereoOdometry, RefinementAveragesStereoAndKeepsLandmarksOnTheWall) {
     const auto result = odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, x, wall_z_m),
                                               RenderWall(waves, rig.camera, x + rig.baseline_m, wall_z_m));
     ASSERT_FALSE(result.tracking_lost) << result.message;
-    if (i > 0) EXPECT_GT(result.num_refined, result.num_inliers / 2) << i;
+    if (i > 0) {
+      EXPECT_GT(result.num_refined, result.num_inliers / 2) << i;
+    }
     refined += result.num_refined;
   }
   EXPECT_GT(refined, 0);
@@ -127,7 +129,9 @@ TEST(StereoOdometry, WindowBundleAdjustmentTracksTheWall) {
     last = odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, step_m * i, 1.5),
                                  RenderWall(waves, rig.camera, step_m * i + rig.baseline_m, 1.5));
     ASSERT_FALSE(last.tracking_lost) << i << ": " << last.message;
-    if (i > 0) EXPECT_TRUE(last.window_optimized) << i;
+    if (i > 0) {
+      EXPECT_TRUE(last.window_optimized) << i;
+    }
   }
   EXPECT_NEAR(last.world_from_cam.translation.x(), 7 * step_m, 0.01);
   EXPECT_LT(geometry::RotationAngleRad(last.world_from_cam.rotation), 0.01);
