@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "slam/geometry/rigid3.h"
 
@@ -28,5 +29,14 @@ struct LoopCandidate {
   double rotation_jump_deg = 0;  // angle of R_f^-1 R_b
   geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
 };
+
+// The reason given to a verified voting loop that no earlier loop agrees with (yet).
+inline constexpr const char* kWaitingMessage = "verified, waiting for a consistent loop at the next voting frames";
+
+// A later voting loop agreed with the one at `query_frame`: if that one (the last voting
+// candidate of that frame) is verified and still waiting, it is accepted, and its message cleared.
+// Returns whether it was. Other detectors' candidates and loops rejected for another reason
+// (e.g. the drift bound) stay as they are.
+bool ConfirmWaitingLoop(int query_frame, std::vector<LoopCandidate>* candidates);
 
 }  // namespace loopbench::pipeline

@@ -46,7 +46,9 @@ struct LoopOptions {
   // loop agrees with it -- both ask for the same correction (world_from_cam_loop *
   // cam_from_world_odometry) within consistency_m / consistency_deg, or the previous one was
   // closed and this one asks for (almost) none. A look-alike place rarely verifies twice in a row
-  // with the same wrong correction; a true revisit does. false = accept every verified loop.
+  // with the same wrong correction; a true revisit does. The earlier loop of a consistent pair
+  // is then accepted too (in loops.json; the closing runs at the later, confirming frame).
+  // false = accept every verified loop.
   bool require_consistent_pair = true;
   double consistency_m = 0.05;
   double consistency_deg = 1.0;

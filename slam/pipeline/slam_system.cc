@@ -152,7 +152,11 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
                             geometry::RotationAngleRad(delta.rotation) * 180 / M_PI <= options_.loop.consistency_deg;
     if (!consistent) {
       candidate.accepted = false;
-      candidate.message = "verified, waiting for a consistent loop at the next voting frames";
+      candidate.message = kWaitingMessage;
+    } else {
+      // The loop this one agrees with is confirmed by it: accepted too, in loops.json (the
+      // closing runs here, at the confirming frame).
+      ConfirmWaitingLoop(last_verified_frame_, &candidates_);
     }
   }
   if (verified.success) {
