@@ -127,23 +127,31 @@ def depth_tolerance(z):
     return 0.01 * z + 0.01
 
 
+def neighbour_depths(depth, u):
+    """The 4 depths around sub-pixel u (N x 2) as an M x 4 array (d00, d10, d01, d11) for the M
+    points inside the image, with those points' mask and their position within the cell."""
+    h, w = depth.shape
+    x, y = u[:, 0], u[:, 1]
+    inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
+    xi, yi = x[inside], y[inside]
+    x0 = np.clip(np.floor(xi).astype(int), 0, w - 1)
+    y0 = np.clip(np.floor(yi).astype(int), 0, h - 1)
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    corners = np.stack([depth[y0, x0], depth[y0, x1], depth[y1, x0], depth[y1, x1]], axis=1)
+    return inside, corners, xi - x0, yi - y0
+
+
 def lookup_depth(depth, u):
     """Bilinear depth at sub-pixel u (N x 2), without interpolating across depth edges: where the
     four neighbours disagree by more than the tolerance, the nearest pixel's depth is used.
     NaN outside the image or where there is no surface."""
     h, w = depth.shape
-    x, y = u[:, 0], u[:, 1]
     out = np.full(len(u), np.nan)
-    inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
+    inside, corners, fx, fy = neighbour_depths(depth, u)
     if not inside.any():
         return out
-    xi, yi = x[inside], y[inside]
-    x0 = np.clip(np.floor(xi).astype(int), 0, w - 1)
-    y0 = np.clip(np.floor(yi).astype(int), 0, h - 1)
-    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
-    fx, fy = xi - x0, yi - y0
-    d00, d10, d01, d11 = depth[y0, x0], depth[y0, x1], depth[y1, x0], depth[y1, x1]
-    corners = np.stack([d00, d10, d01, d11], axis=1)
+    xi, yi = u[inside, 0], u[inside, 1]
+    d00, d10, d01, d11 = corners.T
     with np.errstate(invalid="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN neighbourhoods (no surface) stay NaN
         spread = np.nanmax(corners, axis=1) - np.nanmin(corners, axis=1)
@@ -159,16 +167,10 @@ def lookup_depth(depth, u):
 def neighbour_depth_range(depth, u):
     """Min and max of the finite depths of the 4 neighbours of sub-pixel u (N x 2); NaN outside the
     image or without a finite neighbour (eval's CorrespondenceOracle::WithinNeighbourDepths)."""
-    h, w = depth.shape
     lowest, highest = np.full(len(u), np.nan), np.full(len(u), np.nan)
-    x, y = u[:, 0], u[:, 1]
-    inside = (x >= 0) & (y >= 0) & (x <= w - 1) & (y <= h - 1)
+    inside, corners, _, _ = neighbour_depths(depth, u)
     if not inside.any():
         return lowest, highest
-    x0 = np.clip(np.floor(x[inside]).astype(int), 0, max(0, w - 2))
-    y0 = np.clip(np.floor(y[inside]).astype(int), 0, max(0, h - 2))
-    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
-    corners = np.stack([depth[y0, x0], depth[y0, x1], depth[y1, x0], depth[y1, x1]], axis=1)
     corners = np.where(corners > 0, corners, np.nan)
     with np.errstate(invalid="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)

@@ -8,6 +8,32 @@
 #include "slam/io/error.h"
 
 namespace loopbench::eval {
+namespace {
+
+// The 4 pixels around a sub-pixel position, for the bilinear lookup and the neighbourhood test.
+struct Neighbours {
+  double depth_m[2][2];  // [row y0, y1][column x0, x1]
+  double ax = 0, ay = 0;  // position within the cell, in [0, 1]
+};
+
+// nullopt outside [0, w-1] x [0, h-1].
+std::optional<Neighbours> NeighboursOf(const cv::Mat& depth_m, const Eigen::Vector2d& pixel) {
+  const double x = pixel.x(), y = pixel.y();
+  if (!(x >= 0 && y >= 0 && x <= depth_m.cols - 1 && y <= depth_m.rows - 1)) return std::nullopt;
+  const int x0 = std::min(static_cast<int>(x), depth_m.cols - 2 < 0 ? 0 : depth_m.cols - 2);
+  const int y0 = std::min(static_cast<int>(y), depth_m.rows - 2 < 0 ? 0 : depth_m.rows - 2);
+  const int x1 = std::min(x0 + 1, depth_m.cols - 1), y1 = std::min(y0 + 1, depth_m.rows - 1);
+  Neighbours n;
+  n.depth_m[0][0] = depth_m.at<float>(y0, x0);
+  n.depth_m[0][1] = depth_m.at<float>(y0, x1);
+  n.depth_m[1][0] = depth_m.at<float>(y1, x0);
+  n.depth_m[1][1] = depth_m.at<float>(y1, x1);
+  n.ax = x - x0;
+  n.ay = y - y0;
+  return n;
+}
+
+}  // namespace
 
 void OracleOptions::Check() const {
   if (!(depth_tolerance_rel >= 0) || !std::isfinite(depth_tolerance_rel)) {
@@ -25,36 +51,30 @@ CorrespondenceOracle::CorrespondenceOracle(const geometry::PinholeCamera& camera
 
 std::optional<double> CorrespondenceOracle::LookupDepth(const cv::Mat& depth_m, const Eigen::Vector2d& pixel) const {
   LB_CHECK(depth_m.type() == CV_32FC1, "depth maps are CV_32FC1 metres");
-  const double x = pixel.x(), y = pixel.y();
-  if (!(x >= 0 && y >= 0 && x <= depth_m.cols - 1 && y <= depth_m.rows - 1)) return std::nullopt;
-  const int x0 = std::min(static_cast<int>(x), depth_m.cols - 2 < 0 ? 0 : depth_m.cols - 2);
-  const int y0 = std::min(static_cast<int>(y), depth_m.rows - 2 < 0 ? 0 : depth_m.rows - 2);
-  const int x1 = std::min(x0 + 1, depth_m.cols - 1), y1 = std::min(y0 + 1, depth_m.rows - 1);
-  const double ax = x - x0, ay = y - y0;
-  const int nx = ax < 0.5 ? x0 : x1, ny = ay < 0.5 ? y0 : y1;
-  const double nearest = depth_m.at<float>(ny, nx);
+  const std::optional<Neighbours> n = NeighboursOf(depth_m, pixel);
+  if (!n) return std::nullopt;
+  const double nearest = n->depth_m[n->ay < 0.5 ? 0 : 1][n->ax < 0.5 ? 0 : 1];
   if (!std::isfinite(nearest) || !(nearest > 0)) return std::nullopt;
-  const double d00 = depth_m.at<float>(y0, x0), d01 = depth_m.at<float>(y0, x1);
-  const double d10 = depth_m.at<float>(y1, x0), d11 = depth_m.at<float>(y1, x1);
-  for (const double d : {d00, d01, d10, d11}) {
-    if (!std::isfinite(d) || !DepthAgrees(nearest, d)) return nearest;  // an edge: do not blend surfaces
+  for (const auto& row : n->depth_m) {
+    for (const double d : row) {
+      if (!std::isfinite(d) || !DepthAgrees(nearest, d)) return nearest;  // an edge: do not blend surfaces
+    }
   }
-  return (1 - ay) * ((1 - ax) * d00 + ax * d01) + ay * ((1 - ax) * d10 + ax * d11);
+  const auto& d = n->depth_m;
+  return (1 - n->ay) * ((1 - n->ax) * d[0][0] + n->ax * d[0][1]) + n->ay * ((1 - n->ax) * d[1][0] + n->ax * d[1][1]);
 }
 
 bool CorrespondenceOracle::WithinNeighbourDepths(const cv::Mat& depth_m, const Eigen::Vector2d& pixel,
                                                  double expected_m) const {
-  const double x = pixel.x(), y = pixel.y();
-  if (!(x >= 0 && y >= 0 && x <= depth_m.cols - 1 && y <= depth_m.rows - 1)) return false;
-  const int x0 = std::min(static_cast<int>(x), depth_m.cols - 2 < 0 ? 0 : depth_m.cols - 2);
-  const int y0 = std::min(static_cast<int>(y), depth_m.rows - 2 < 0 ? 0 : depth_m.rows - 2);
-  const int x1 = std::min(x0 + 1, depth_m.cols - 1), y1 = std::min(y0 + 1, depth_m.rows - 1);
+  const std::optional<Neighbours> n = NeighboursOf(depth_m, pixel);
+  if (!n) return false;
   double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
-  for (const double d : {depth_m.at<float>(y0, x0), depth_m.at<float>(y0, x1), depth_m.at<float>(y1, x0),
-                         depth_m.at<float>(y1, x1)}) {
-    if (!std::isfinite(d) || !(d > 0)) continue;
-    lowest = std::min(lowest, d);
-    highest = std::max(highest, d);
+  for (const auto& row : n->depth_m) {
+    for (const double d : row) {
+      if (!std::isfinite(d) || !(d > 0)) continue;
+      lowest = std::min(lowest, d);
+      highest = std::max(highest, d);
+    }
   }
   if (!(highest >= lowest)) return false;
   const double tolerance_m = options_.depth_tolerance_rel * expected_m + options_.depth_tolerance_abs_m;

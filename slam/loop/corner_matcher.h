@@ -35,6 +35,14 @@ struct CornerMatchTimings {
   double circles_s = 0;   // triples, angle test, descriptors, KLT inside accepted circles
   double grow_s = 0;      // growth over the image
   double filter_s = 0;    // fundamental-matrix filter
+  CornerMatchTimings& operator+=(const CornerMatchTimings& other) {
+    corners_s += other.corners_s;
+    ncc_s += other.ncc_s;
+    circles_s += other.circles_s;
+    grow_s += other.grow_s;
+    filter_s += other.filter_s;
+    return *this;
+  }
 };
 
 struct CornerMatchResult {

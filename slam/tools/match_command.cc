@@ -98,6 +98,17 @@ Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, co
   return matched;
 }
 
+// Timing conditions of match and match-bench: `threads` OpenCV worker threads, and freed memory
+// kept in the process. glibc otherwise returns large buffers to the kernel after each call and the
+// next call page-faults them back in; on a virtual machine those faults cost more than SIFT's
+// arithmetic, and how many a method pays depends on what ran before it (SIFT measured 21 ms or
+// 105 ms per pair on the same pairs, by interleaving alone).
+void SetTimingConditions(int threads) {
+  cv::setNumThreads(threads);
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 // Written atomically (io::WriteFileAtomic): nothing at `file` until it is complete.
 void WriteMatchesCsv(const std::filesystem::path& file, const std::vector<loop::PointMatch>& matches) {
   std::string text = "xa,ya,xb,yb,origin\n";
@@ -171,10 +182,10 @@ std::function<int()> SetupMatch(CLI::App& sub) {
   sub.add_option("--set", args->overrides, "dotted.key=value override, e.g. loop.corner.theta_deg=10");
   sub.add_option("--repeat", args->repeat, "run the matching this many times and print the median time")
       ->check(CLI::Range(1, 1000));
-  sub.add_option("--threads", args->threads, "OpenCV threads (default 1, as match-bench)")->check(CLI::Range(1, 256));
+  sub.add_option("--threads", args->threads, "OpenCV threads (default 1; memory kept between runs, as match-bench)")->check(CLI::Range(1, 256));
   return [args]() {
     const Method method = ParseMethod(args->method);
-    cv::setNumThreads(args->threads);
+    SetTimingConditions(args->threads);
     const MatchConfig config = ReadMatchConfig(args->config, args->overrides);
     const cv::Mat a = ReadImage(args->image_a), b = ReadImage(args->image_b);
     std::vector<double> seconds;
@@ -215,13 +226,7 @@ std::function<int()> SetupBench(CLI::App& sub) {
   sub.add_option("--threads", args->threads, "OpenCV threads for both methods (default 1)")->check(CLI::Range(1, 256));
   return [args]() {
     if (args->images.size() % 2 != 0) throw InputError("images", "", "expected an even number of images (pairs)");
-    cv::setNumThreads(args->threads);
-    // Steady-state memory for both methods: glibc otherwise returns large buffers to the kernel
-    // after each call and the next call page-faults them back in. On a virtual machine those
-    // faults cost more than SIFT's arithmetic, and how many a method pays depends on what ran
-    // before it (SIFT measured 21 ms or 105 ms per pair on the same pairs, by interleaving alone).
-    mallopt(M_MMAP_THRESHOLD, 256 << 20);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    SetTimingConditions(args->threads);
     std::printf("OpenCV threads: %d; memory kept between runs\n", args->threads);
     const MatchConfig config = ReadMatchConfig(args->config, args->overrides);
     const Method methods[] = {Method::kCorner, Method::kSift};
@@ -237,13 +242,7 @@ std::function<int()> SetupBench(CLI::App& sub) {
           const Matched matched = RunMethod(methods[m], config, a, b);
           seconds[m].push_back(matched.seconds);
           matches[m] = matched.matches.size();
-          if (m == 0) {
-            stage_total_s.corners_s += matched.corner_timings.corners_s;
-            stage_total_s.ncc_s += matched.corner_timings.ncc_s;
-            stage_total_s.circles_s += matched.corner_timings.circles_s;
-            stage_total_s.grow_s += matched.corner_timings.grow_s;
-            stage_total_s.filter_s += matched.corner_timings.filter_s;
-          }
+          if (m == 0) stage_total_s += matched.corner_timings;
         }
       }
       double median[2];

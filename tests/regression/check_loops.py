@@ -4,14 +4,11 @@ fall just under the 0.3 overlap of the definition: their loop poses are within 6
 truth), the kidnap is relocalized within 10 frames by every method, and the default method (cycle)
 lowers the ATE below the odometry's (the others' figures are in the baseline). Exit 1 with one line per failed check."""
 import argparse
-import json
 import os
 import sys
 
-
-def load(path):
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from loopbench_scripts.json_fields import read_json as load  # noqa: E402
 
 
 def main():

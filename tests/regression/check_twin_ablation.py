@@ -14,16 +14,13 @@ no_common_mode alone accepts none, because the shuffle null then carries the com
 significance test masks the missing removal. Printed, not asserted.
 Exit 1 with one line per failed check."""
 import argparse
-import json
 import os
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from loopbench_scripts.json_fields import read_json as load  # noqa: E402
+
 VARIANTS = ("defaults", "no_look_alike", "no_common_mode", "no_significance", "neither")
-
-
-def load(path):
-    with open(path, encoding="utf-8") as f:
-        return json.load(f)
 
 
 def main():

@@ -17,6 +17,13 @@ geometry::StereoRig Rig() {
   return rig;
 }
 
+// Frame i of a rig moving along x in front of the textured wall at z = 1.5 m, step_m per frame.
+FrameResult WallFrame(StereoOdometry& odometry, const std::vector<testing::Wave>& waves,
+                      const geometry::StereoRig& rig, double step_m, int i) {
+  return odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, step_m * i, 1.5),
+                               RenderWall(waves, rig.camera, step_m * i + rig.baseline_m, 1.5));
+}
+
 TEST(StereoOdometry, TriangulatedLandmarksLieOnTheWall) {
   const auto rig = Rig();
   const auto waves = testing::TextureWaves(21);
@@ -106,8 +113,7 @@ TEST(StereoOdometry, InjectedDriftAccumulatesAsInjected) {
   const double step_m = 0.01;
   FrameResult last;
   for (int i = 0; i < 8; ++i) {
-    last = odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, step_m * i, 1.5),
-                                 RenderWall(waves, rig.camera, step_m * i + rig.baseline_m, 1.5));
+    last = WallFrame(odometry, waves, rig, step_m, i);
     ASSERT_FALSE(last.tracking_lost) << i << ": " << last.message;
   }
   const double injected_deg = 20.0 * 7 * step_m;  // 1.4 degrees over 7 steps
@@ -126,8 +132,7 @@ TEST(StereoOdometry, WindowBundleAdjustmentTracksTheWall) {
   const double step_m = 0.02;
   FrameResult last;
   for (int i = 0; i < 8; ++i) {
-    last = odometry.ProcessFrame(i, i, RenderWall(waves, rig.camera, step_m * i, 1.5),
-                                 RenderWall(waves, rig.camera, step_m * i + rig.baseline_m, 1.5));
+    last = WallFrame(odometry, waves, rig, step_m, i);
     ASSERT_FALSE(last.tracking_lost) << i << ": " << last.message;
     if (i > 0) {
       EXPECT_TRUE(last.window_optimized) << i;
