@@ -24,7 +24,11 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
     if (it == extra.end()) it = extra.emplace(index, LoadOracleFrame(dataset, index)).first;
     return it->second;
   };
-  std::map<std::pair<int, int>, bool> labels;
+  struct Label {
+    bool correct;
+    float overlap;
+  };
+  std::map<std::pair<int, int>, Label> labels;
   for (const LoopCandidate& c : candidates) {
     const auto key = std::make_pair(c.query_frame, c.match_frame);
     auto it = labels.find(key);
@@ -35,9 +39,10 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
       const float overlap = a >= 0 && b >= 0
                                 ? result.gt.overlap.at<float>(a, b)
                                 : static_cast<float>(Overlap(oracle, frame_of(c.query_frame), frame_of(c.match_frame), options.overlap));
-      it = labels.emplace(key, IsGroundTruthLoop(track, c.query_frame, c.match_frame, overlap, options)).first;
+      it = labels.emplace(key, Label{IsGroundTruthLoop(track, c.query_frame, c.match_frame, overlap, options), overlap})
+               .first;
     }
-    result.candidates.push_back({c, it->second});
+    result.candidates.push_back({c, it->second.correct, it->second.overlap});
   }
 
   for (std::size_t a = 0; a < sampled.size(); ++a) {

@@ -18,6 +18,7 @@ namespace loopbench::eval {
 struct LabelledCandidate {
   LoopCandidate candidate;
   bool correct = false;
+  double overlap = 0;  // overlap(query, match) of DESIGN.md, the label's main criterion
 };
 
 struct PrPoint {

@@ -3,7 +3,10 @@
 #include "eval/loops/loop_evaluation.h"
 #include "eval/plots/evaluation_plots.h"
 #include "eval/tools/output_folder.h"
+#include "slam/io/file_bytes.h"
 #include "slam/io/json_file.h"
+
+#include <cstdio>
 
 namespace loopbench::eval {
 
@@ -45,10 +48,24 @@ std::string FileNamePart(const std::string& name) {
   return out;
 }
 
+std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidates) {
+  std::string csv = "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap\n";
+  char head[64], tail[128];
+  for (const LabelledCandidate& l : candidates) {
+    const LoopCandidate& c = l.candidate;
+    std::snprintf(head, sizeof(head), "%d,%d,", c.query_frame, c.match_frame);
+    std::snprintf(tail, sizeof(tail), ",%.9g,%d,%d,%d,%d,%.4f\n", c.score, c.verified ? 1 : 0, c.accepted ? 1 : 0,
+                  c.inliers, l.correct ? 1 : 0, l.overlap);
+    csv.append(head).append(c.detector).append(tail);
+  }
+  return csv;
+}
+
 nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path& loops_file,
                         const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots) {
   const std::vector<LoopCandidate> candidates = ReadLoopsFile(loops_file, dataset.num_frames());
   const LoopEvaluation evaluation = EvaluateLoops(dataset, candidates, options);
+  io::WriteFileAtomic(out_dir / "candidates.csv", LabelledCandidatesCsv(evaluation.candidates));
   nlohmann::json json;
   json["loops"] = nlohmann::json::object();
   nlohmann::json plot_list = nlohmann::json::array();

@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "eval/loops/ground_truth_loops.h"
+#include "eval/loops/loop_metrics.h"
 #include "slam/io/dataset.h"
 
 namespace loopbench::eval {
@@ -17,10 +19,15 @@ namespace loopbench::eval {
 LoopGroundTruthOptions LoopsOptionsFromConfig(const nlohmann::json& config, const std::string& source);
 nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& options);
 
-// Returns {"loops": {"<detector>": {...}, "all": {...}}, "loops_ground_truth": {...}} and, when
-// `plots`, writes out_dir/plots/pr_<detector>.png and gt_overlap.png (listed under "plots").
+// Returns {"loops": {"<detector>": {...}, "all": {...}}, "loops_ground_truth": {...}}, writes
+// out_dir/candidates.csv (every candidate with its label, so a false loop can be looked up) and,
+// when `plots`, out_dir/plots/pr_<detector>.png and gt_overlap.png (listed under "plots").
 nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path& loops_file,
                         const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots);
+
+// candidates.csv: query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap
+// (one row per candidate, in loops.json's order; booleans 0/1).
+std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidates);
 
 // A detector name as a file-name part: letters, digits, '-' and '_' kept, anything else '_'.
 std::string FileNamePart(const std::string& name);

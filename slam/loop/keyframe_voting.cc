@@ -19,6 +19,7 @@ void VoteOptions::Check() const {
   };
   if (exclude_recent_keyframes < 0) fail("exclude_recent_keyframes", "a count >= 0");
   if (!(min_age_s >= 0)) fail("min_age_s", "a time >= 0");
+  if (!(min_path_m >= 0)) fail("min_path_m", "a distance >= 0");
   if (!(max_view_angle_deg >= 0 && max_view_angle_deg < 180)) fail("max_view_angle_deg", "0 (no test) or an angle in (0, 180)");
   if (min_votes < 1) fail("min_votes", "a count >= 1");
   if (!(min_vote_fraction >= 0 && min_vote_fraction <= 1)) fail("min_vote_fraction", "a fraction in [0, 1]");
@@ -35,6 +36,7 @@ VoteOptions ReadVoteOptions(const nlohmann::json& object, const std::string& sou
   io::JsonFields fields(object, kPath, source);
   fields.Read("exclude_recent_keyframes", &options.exclude_recent_keyframes);
   fields.Read("min_age_s", &options.min_age_s);
+  fields.Read("min_path_m", &options.min_path_m);
   fields.Read("max_view_angle_deg", &options.max_view_angle_deg);
   fields.Read("min_votes", &options.min_votes);
   fields.Read("min_vote_fraction", &options.min_vote_fraction);
@@ -49,6 +51,7 @@ VoteOptions ReadVoteOptions(const nlohmann::json& object, const std::string& sou
 nlohmann::json ToJson(const VoteOptions& o) {
   return {{"exclude_recent_keyframes", o.exclude_recent_keyframes},
           {"min_age_s", o.min_age_s},
+          {"min_path_m", o.min_path_m},
           {"max_view_angle_deg", o.max_view_angle_deg},
           {"min_votes", o.min_votes},
           {"min_vote_fraction", o.min_vote_fraction},
@@ -146,6 +149,18 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
       --last_candidate;
     }
   }
+  if (options_.min_path_m > 0 && last_candidate >= 0) {
+    // Back along the keyframes from the current pose until min_path_m of path lies between.
+    const auto& keyframes = map.keyframes();
+    const auto centre = [&](int k) -> const Eigen::Vector3d& { return keyframes[static_cast<size_t>(k)].world_from_cam.translation; };
+    double path_m = (world_from_cam.translation - centre(newest)).norm();
+    int k = newest;
+    while (k > 0 && path_m < options_.min_path_m) {
+      path_m += (centre(k) - centre(k - 1)).norm();
+      --k;
+    }
+    last_candidate = std::min(last_candidate, path_m >= options_.min_path_m ? k : -1);
+  }
   result.newest_candidate = last_candidate;
   int best = -1;
   for (int k = 0; k <= last_candidate && k < static_cast<int>(result.votes_per_keyframe.size()); ++k) {
@@ -156,7 +171,7 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
   }
   if (best < 0) {
     result.message = "no keyframe older than the newest " + std::to_string(options_.exclude_recent_keyframes) +
-                     " and min_age_s";
+                     ", min_age_s and min_path_m";
     return result;
   }
   result.keyframe_index = best;

@@ -23,6 +23,12 @@ struct VoteOptions {
   // ... nor do keyframes younger than this (s; when Vote gets the current time): a place seen a
   // few seconds ago is still being tracked; eval's ground-truth loops start at 5 s apart too.
   double min_age_s = 5.0;
+  // ... nor do keyframes less than this far back along the estimated path (m; 0 = no test): the
+  // place passed 2 m ago is the same stretch, not a revisit (eval's ground-truth loops need a
+  // path distance > 2 m; the margin covers the odometry's path error). Without it, a slow turn
+  // at a corner (office 5 laps: frames 423-430 against 365, 5.8 s apart) gave accepted loops
+  // that the ground truth calls false.
+  double min_path_m = 2.5;
   // A candidate needs at least this many votes (landmarks projected into the image).
   int min_votes = 20;
   // ... and at least this fraction of its own landmarks in the image (votes / its landmarks):

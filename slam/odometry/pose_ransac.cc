@@ -1,5 +1,7 @@
 #include "slam/odometry/pose_ransac.h"
 
+#include "slam/odometry/robust_pose_refinement.h"
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -74,6 +76,8 @@ void PoseRansacOptions::Check() const {
   };
   if (minimal_solver != "ap3p" && minimal_solver != "p3p") fail("minimal_solver", "\"ap3p\" or \"p3p\"");
   if (!(max_reprojection_px > 0)) fail("max_reprojection_px", "a distance > 0");
+  if (!(robust_huber_fraction > 0)) fail("robust_huber_fraction", "a fraction of max_reprojection_px > 0");
+  if (!(robust_max_fraction > 0)) fail("robust_max_fraction", "a fraction of max_reprojection_px > 0");
   if (!(confidence > 0 && confidence < 1)) fail("confidence", "a probability in (0, 1)");
   if (min_iterations < 1) fail("min_iterations", "at least 1");
   if (max_iterations < min_iterations) fail("max_iterations", "at least min_iterations");
@@ -91,6 +95,10 @@ PoseRansacOptions ReadPoseRansacOptions(const nlohmann::json& object, const std:
   fields.Read("max_iterations", &options.max_iterations);
   fields.Read("min_inliers", &options.min_inliers);
   fields.Read("refine", &options.refine);
+  fields.Read("local_optimization", &options.local_optimization);
+  fields.Read("robust_refine", &options.robust_refine);
+  fields.Read("robust_huber_fraction", &options.robust_huber_fraction);
+  fields.Read("robust_max_fraction", &options.robust_max_fraction);
   fields.Read("seed", &options.seed);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
@@ -101,7 +109,9 @@ nlohmann::json ToJson(const PoseRansacOptions& o) {
   return {{"minimal_solver", o.minimal_solver}, {"max_reprojection_px", o.max_reprojection_px},
           {"confidence", o.confidence},         {"min_iterations", o.min_iterations},
           {"max_iterations", o.max_iterations}, {"min_inliers", o.min_inliers},
-          {"refine", o.refine},                 {"seed", o.seed}};
+          {"refine", o.refine},                 {"local_optimization", o.local_optimization},
+          {"robust_refine", o.robust_refine},   {"robust_huber_fraction", o.robust_huber_fraction},
+          {"robust_max_fraction", o.robust_max_fraction}, {"seed", o.seed}};
 }
 
 PoseRansacResult EstimatePoseRansac(const std::vector<cv::Point3d>& points, const std::vector<cv::Point2d>& pixels,
@@ -143,10 +153,23 @@ PoseRansacResult EstimatePoseRansac(const std::vector<cv::Point3d>& points, cons
       solutions = 0;  // degenerate sample (collinear points)
     }
     for (int s = 0; s < solutions; ++s) {
-      const geometry::Rigid3d pose = FromRvecTvec(rvecs[static_cast<size_t>(s)], tvecs[static_cast<size_t>(s)]);
+      geometry::Rigid3d pose = FromRvecTvec(rvecs[static_cast<size_t>(s)], tvecs[static_cast<size_t>(s)]);
       if (!pose.translation.allFinite() || !pose.rotation.coeffs().allFinite()) continue;
       double sum = 0;
-      const int count = CountInliers(pose, points, pixels, camera, options.max_reprojection_px, nullptr, &sum);
+      int count = CountInliers(pose, points, pixels, camera, options.max_reprojection_px, nullptr, &sum);
+      if (options.local_optimization && count >= 6 && 5 * count >= 4 * best_count) {
+        // Scored as the pose it becomes when refined over the points near it (PoseRansacOptions).
+        const geometry::Rigid3d refined = RefinePoseRobust(
+            pose, points, pixels, camera, {options.max_reprojection_px, 3 * options.max_reprojection_px, 4});
+        double refined_sum = 0;
+        const int refined_count =
+            CountInliers(refined, points, pixels, camera, options.max_reprojection_px, nullptr, &refined_sum);
+        if (refined_count > count || (refined_count == count && refined_sum < sum)) {
+          pose = refined;
+          count = refined_count;
+          sum = refined_sum;
+        }
+      }
       if (count > best_count || (count == best_count && count > 0 && sum < best_sum)) {
         best_count = count;
         best_sum = sum;
@@ -193,6 +216,19 @@ PoseRansacResult EstimatePoseRansac(const std::vector<cv::Point3d>& points, cons
       result.num_inliers = count;
       best_sum = sum;
     }
+  }
+  if (options.robust_refine) {
+    const geometry::Rigid3d refined =
+        RefinePoseRobust(result.cam_from_world, points, pixels, camera,
+                         {options.robust_huber_fraction * options.max_reprojection_px,
+                          options.robust_max_fraction * options.max_reprojection_px, 8});
+    std::vector<unsigned char> inliers;
+    double sum = 0;
+    const int count = CountInliers(refined, points, pixels, camera, options.max_reprojection_px, &inliers, &sum);
+    result.cam_from_world = refined;
+    result.inliers = inliers;
+    result.num_inliers = count;
+    best_sum = sum;
   }
   result.rms_reprojection_px = std::sqrt(best_sum / std::max(1, result.num_inliers));
   result.success = result.num_inliers >= options.min_inliers;

@@ -29,6 +29,20 @@ struct PoseRansacOptions {
   int min_inliers = 12;
   // Levenberg-Marquardt on the inliers, then inliers recomputed and refined once more.
   bool refine = true;
+  // LO-RANSAC (Chum, Matas & Kittler 2003): a hypothesis within 80 % of the best inlier count
+  // is refined (RefinePoseRobust) before it is scored. A minimal sample's pose carries its three
+  // points' noise, so under a tight threshold a correct hypothesis can count fewer inliers than
+  // a wrong one (office 5 laps: a 15 cm jump on a stretch with half the tracks outliers).
+  bool local_optimization = true;
+  // After the inlier refinement, robust refinement over every correspondence (RefinePoseRobust):
+  // Huber weights from robust_huber_fraction * max_reprojection_px, weight 0 beyond
+  // robust_max_fraction * max_reprojection_px; the inliers are recomputed at the result. The
+  // tracks just past the threshold are mostly good, and weighing them in smoothly stops the pose
+  // from jumping as they flicker in and out of the inlier set (office 5 laps, with the LO above:
+  // KITTI drift 1.31 % -> 1.09 % median over seeds 1-4 at a 1 px threshold). false = inliers only.
+  bool robust_refine = true;
+  double robust_huber_fraction = 0.3;
+  double robust_max_fraction = 1.2;
   // Seed of the sample stream (mixed with the frame index).
   std::uint64_t seed = 1;
 

@@ -151,6 +151,20 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   EXPECT_DOUBLE_EQ(m["loops"]["vote"]["precision"].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(m["loops"]["all"]["recall"].get<double>(), 1.0 / 26);
   EXPECT_EQ(m["loops"]["all"]["gt_query_frames"].get<int>(), 26);
+  // Every candidate with its label and overlap, so a false loop can be looked up.
+  std::istringstream csv(Slurp(out / "candidates.csv"));
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(csv, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0], "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap");
+  const auto overlap_of = [](const std::string& row) { return std::stod(row.substr(row.rfind(',') + 1)); };
+  const std::string first_prefix = "30,6,vote,1,1,1,40,", second_prefix = "35,23,vote,0.5,1,1,12,";
+  ASSERT_EQ(rows[1].rfind(first_prefix, 0), 0u) << rows[1];
+  ASSERT_EQ(rows[2].rfind(second_prefix, 0), 0u) << rows[2];
+  const char first_correct = rows[1][first_prefix.size()], second_correct = rows[2][second_prefix.size()];
+  EXPECT_EQ((first_correct == '1') + (second_correct == '1'), 1);  // precision 0.5
+  const std::string& correct_row = first_correct == '1' ? rows[1] : rows[2];
+  EXPECT_GE(overlap_of(correct_row), 0.3);
   const std::string report = Slurp(out / "report.md");
   for (const char* link : {"plots/trajectory_se3_trajectory_xy.png", "plots/trajectory_lap_errors.png", "plots/pr_vote.png",
                            "plots/gt_overlap.png"}) {

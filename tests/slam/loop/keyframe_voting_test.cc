@@ -121,6 +121,31 @@ TEST(KeyframeVoting, YoungKeyframesAreNeverCandidates) {
   EXPECT_EQ(voter.Vote(map, PoseAt(20 * kSpacingRad)).keyframe_index, 20);
 }
 
+TEST(KeyframeVoting, KeyframesLessThanMinPathBackAreNeverCandidates) {
+  odometry::GlobalMap map = RoundRoomMap();
+  VoteOptions options;
+  options.exclude_recent_keyframes = 0;
+  options.min_votes = 1;
+  options.min_vote_fraction = 0;
+  options.min_path_m = 2.5;
+  // At the newest keyframe's pose: keyframes are 2 * 2 m * sin(5 deg) = 0.349 m apart along the
+  // path, so 2.5 m back is 7.2 keyframes: 27 is the newest candidate, and 28-35 never win.
+  const double step_m = 2 * kCameraRadiusM * std::sin(kSpacingRad / 2);
+  const int newest_far = kNumKeyframes - 1 - static_cast<int>(std::ceil(2.5 / step_m));
+  ASSERT_EQ(newest_far, 27);
+  const VoteResult far = KeyframeVoter(options, Camera()).Vote(map, PoseAt(35 * kSpacingRad));
+  ASSERT_TRUE(far.success) << far.message;
+  EXPECT_EQ(far.newest_candidate, newest_far);
+  // Keyframe 0, 10 deg on round the circle, is the start of the lap: a revisit, and it wins.
+  EXPECT_EQ(far.keyframe_index, 0);
+  options.min_path_m = 0;  // no path test: the newest keyframe itself wins
+  EXPECT_EQ(KeyframeVoter(options, Camera()).Vote(map, PoseAt(35 * kSpacingRad)).keyframe_index, 35);
+  options.min_path_m = 100;  // longer than the whole path: no candidate
+  const VoteResult none = KeyframeVoter(options, Camera()).Vote(map, PoseAt(35 * kSpacingRad));
+  EXPECT_FALSE(none.success);
+  EXPECT_EQ(none.newest_candidate, -1);
+}
+
 TEST(KeyframeVoting, LandmarksSeenFromFarOffTheirFirstViewDoNotVote) {
   odometry::GlobalMap map = RoundRoomMap();
   // Keyframe 0 looks along +x at the wall near (8, 0, 0). A camera at (5, 0, -5) looking at the
@@ -179,6 +204,7 @@ TEST(KeyframeVoting, RecallFallsWithPoseError) {
   odometry::GlobalMap map = RoundRoomMap();
   VoteOptions options;
   options.exclude_recent_keyframes = 0;
+  options.min_path_m = 0;
   KeyframeVoter voter(options, Camera());
   constexpr int kTrials = 60;
   auto recall = [&](double yaw_deg, double lateral_m) {
