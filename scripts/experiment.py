@@ -9,8 +9,13 @@ The experiment file (JSON) names the scene, the trajectory, the render overrides
 optional "render_frames"), slam overrides ("slam_set"), optionally a vocabulary for the run's
 appearance pass ("slam_vocab", relative to the repository: `loopbench-slam run --vocab`) and eval options ("eval": align,
 segments_m). Outputs go to ROOT/<name>/{dataset,run,eval}; the dataset is reused when its
-dataset.json exists (a folder without it is an unfinished render and is resumed). Exit code: 0
-ok, 2 bad input, 1 a tool failed, 3 a target in "targets" was missed.
+dataset.json exists and it was rendered with every "render_set" value (else exit 2 naming the
+option: a dataset is never replaced silently); a folder without dataset.json is an unfinished
+render and is resumed. The run is reused when its command line had exactly the experiment's slam
+overrides and vocabulary, else slam runs again. The drift figures (ATE, KITTI drift, the target)
+are the odometry's before any loop closing: from a second run with voting off (run_vo) unless the
+experiment turns voting off itself; the loop figures come from the full run. Exit code: 0 ok, 2 bad input, 1 a tool failed, 3 a
+target in "targets" was missed.
 Debian's python3 only (standard library; numpy/matplotlib are not needed).
 """
 import argparse
@@ -59,6 +64,57 @@ def load_experiment(path):
         if not isinstance(vocab, str) or not os.path.isfile(os.path.join(REPO, vocab)):
             fail(f"{path}: slam_vocab: expected a vocabulary file relative to the repository, got {vocab!r}")
     return spec
+
+
+def parse_value(text):
+    """An override's value as JSON when it parses (320, 0.5, true), else the text itself."""
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
+def same_value(a, b):
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return float(a) == float(b)
+    return a == b
+
+
+def render_mismatches(dataset_json, render_set):
+    """The render_set assignments that the dataset described by `dataset_json` (its parsed
+    dataset.json) was not rendered with, as "key: rendered with X, the experiment asks Y"."""
+    options = dataset_json.get("generator", {}).get("options", {})
+    mismatches = []
+    for assignment in render_set:
+        key, _, text = assignment.partition("=")
+        value = options
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
+        if value is None or not same_value(value, parse_value(text)):
+            rendered = "no such option" if value is None else json.dumps(value)
+            mismatches.append(f"{key}: rendered with {rendered}, the experiment asks {text}")
+    return mismatches
+
+
+def run_is_current(run_json, slam_set, vocab_path):
+    """Whether the run described by `run_json` (its parsed run.json) was made with exactly these
+    slam overrides and vocabulary (from its recorded command line)."""
+    words = str(run_json.get("command_line", "")).split()
+    sets = [words[i + 1] for i in range(len(words) - 1) if words[i] == "--set"]
+    vocabs = [words[i + 1] for i in range(len(words) - 1) if words[i] == "--vocab"]
+    return sets == list(slam_set) and vocabs == ([vocab_path] if vocab_path else [])
+
+
+def read_json_or_fail(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except OSError as e:
+        fail(f"{path}: cannot read ({e.strerror})")
+    except json.JSONDecodeError as e:
+        fail(f"{path}: line {e.lineno}: malformed JSON: {e.msg}")
 
 
 def run(command, what):
@@ -139,18 +195,41 @@ def main():
             command += ["--frames", str(int(spec["render_frames"]))]
         timings["render_s"] = run(command, "render")
     else:
+        mismatches = render_mismatches(read_json_or_fail(os.path.join(dataset, "dataset.json")),
+                                       spec.get("render_set", []))
+        if mismatches:
+            fail(f"{os.path.join(dataset, 'dataset.json')}: {mismatches[0]} (remove the dataset folder to render "
+                 f"it again, or pass another --root)")
         print(f"dataset {dataset} exists; not rendering")
 
-    if args.force_slam or not os.path.exists(os.path.join(run_dir, "run.json")) or args.set:
-        command = [tools["loopbench-slam"], "run", dataset, "--out", run_dir]
-        for assignment in spec.get("slam_set", []) + args.set:
-            command += ["--set", assignment]
-        if "slam_vocab" in spec:
-            command += ["--vocab", os.path.join(REPO, spec["slam_vocab"])]
-        timings["slam_s"] = run(command, "slam")
+    vocab_path = os.path.join(REPO, spec["slam_vocab"]) if "slam_vocab" in spec else None
+    slam_set = spec.get("slam_set", []) + args.set
+
+    def slam(run_folder, sets, vocab, what):
+        """Runs slam into run_folder unless a current run is there (run_is_current)."""
+        run_json = os.path.join(run_folder, "run.json")
+        current = os.path.exists(run_json) and run_is_current(read_json_or_fail(run_json), sets, vocab)
+        if os.path.exists(run_json) and not current:
+            print(f"run {run_folder} was made with other slam options; running slam again")
+        if args.force_slam or not current:
+            command = [tools["loopbench-slam"], "run", dataset, "--out", run_folder]
+            for assignment in sets:
+                command += ["--set", assignment]
+            if vocab:
+                command += ["--vocab", vocab]
+            timings[what + "_s"] = run(command, what)
+
+    slam(run_dir, slam_set, vocab_path, "slam")
+    # The drift is the odometry's, before any loop closing: with voting on, the online trajectory
+    # jumps at every closing. So the drift figures come from a second run with the loop stages off
+    # (ROOT/<name>/run_vo), unless the experiment already turns voting off.
+    voting_off = "loop.vote_enabled=false" in slam_set and not vocab_path
+    vo_dir = run_dir if voting_off else os.path.join(out, "run_vo")
+    if not voting_off:
+        slam(vo_dir, slam_set + ["loop.vote_enabled=false"], None, "slam_vo")
     eval_spec = spec.get("eval", {})
     command = [tools["loopbench-eval"], "traj", "--ref", os.path.join(dataset, "groundtruth.txt"),
-               "--est", os.path.join(run_dir, "trajectory.txt"), "--format", "tum",
+               "--est", os.path.join(vo_dir, "trajectory.txt"), "--format", "tum",
                "--align", eval_spec.get("align", "se3"), "--segments-m", eval_spec.get("segments_m", "1,2,4,8,16"),
                "--out", eval_dir]
     timings["eval_s"] = run(command, "eval")
@@ -169,13 +248,15 @@ def main():
     with open(os.path.join(run_dir, "run.json")) as f:
         run_info = json.load(f)
     path_m, final_m = path_and_final_error(os.path.join(dataset, "groundtruth.txt"),
-                                           os.path.join(run_dir, "trajectory.txt"))
+                                           os.path.join(vo_dir, "trajectory.txt"))
     headline = {
         "experiment": spec["name"],
         "frames": run_info.get("num_frames"),
         "keyframes": run_info.get("keyframes"),
         "tracking_lost_frames": find(run_info, "tracking_lost.frames"),
         "frontend_ms_per_frame": find(run_info, "timings.frontend_total.mean_ms_per_frame"),
+        # The drift figures below are the odometry's alone (run_vo, loop stages off).
+        "drift_run": os.path.relpath(vo_dir, out),
         "path_length_m": path_m,
         # Unaligned: the run's world is the first ground-truth pose, so this is the drift at the end.
         "final_position_error_m": final_m,
@@ -188,6 +269,7 @@ def main():
     }
     if run_metrics is not None:
         headline.update({
+            "online_ate_rmse_m": find(run_metrics, "trajectory.se3.ate.rmse_m"),
             "closed_ate_rmse_m": find(run_metrics, "trajectory_closed.se3.ate.rmse_m"),
             "closings": find(run_info, "loops.closings"),
             "relocalizations": find(run_info, "loops.relocalizations"),

@@ -1,0 +1,39 @@
+"""experiment.py's reuse rules: an existing dataset must have been rendered with the experiment's
+render overrides (a stale one is an error, never silently used), and a run is reused only when
+its command line had exactly the experiment's slam overrides and vocabulary."""
+import os
+import sys
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
+from experiment import render_mismatches, run_is_current  # noqa: E402
+
+DATASET_JSON = {"generator": {"options": {"rig": {"width": 320, "height": 240, "hfov_deg": 66.0},
+                                          "render": {"samples_per_pixel": 1, "shadows": True}}}}
+
+
+class ReuseTest(unittest.TestCase):
+    def test_a_dataset_rendered_with_every_override_is_reused(self):
+        self.assertEqual(render_mismatches(DATASET_JSON, ["rig.width=320", "rig.hfov_deg=66", "render.shadows=true"]),
+                         [])
+
+    def test_a_dataset_rendered_otherwise_is_named_with_the_option(self):
+        mismatches = render_mismatches(DATASET_JSON, ["rig.width=320", "render.samples_per_pixel=4"])
+        self.assertEqual(mismatches, ["render.samples_per_pixel: rendered with 1, the experiment asks 4"])
+        self.assertEqual(render_mismatches(DATASET_JSON, ["render.shadows=false"]),
+                         ["render.shadows: rendered with true, the experiment asks false"])
+        self.assertEqual(render_mismatches({}, ["rig.width=320"]),
+                         ["rig.width: rendered with no such option, the experiment asks 320"])
+
+    def test_a_run_is_current_only_with_the_same_overrides_and_vocabulary(self):
+        run_json = {"command_line": "loopbench-slam run /d --out /r --set a.b=1 --set c=2 --vocab /v.vocab"}
+        self.assertTrue(run_is_current(run_json, ["a.b=1", "c=2"], "/v.vocab"))
+        self.assertFalse(run_is_current(run_json, ["a.b=1", "c=3"], "/v.vocab"))
+        self.assertFalse(run_is_current(run_json, ["a.b=1"], "/v.vocab"))
+        self.assertFalse(run_is_current(run_json, ["a.b=1", "c=2"], None))
+        self.assertTrue(run_is_current({"command_line": "loopbench-slam run /d --out /r"}, [], None))
+
+
+if __name__ == "__main__":
+    unittest.main()
