@@ -2,7 +2,9 @@
 // Runs the SLAM system over a dataset folder and writes the run folder of DESIGN.md:
 // config.json, trajectory.txt (TUM, every frame, online), trajectory_closed.txt (TUM, every frame
 // as the map holds it after the last closing), keyframes.txt (TUM, final keyframe poses),
-// loops.json (every voting candidate, eval/README.md), run.json; with loop.appearance_enabled
+// loops.json (every voting candidate, eval/README.md), frames.csv (one row per frame: what the
+// odometry and the loop stage did there, for finding where a run went wrong), run.json; with
+// loop.appearance_enabled
 // (or --vocab FILE) also seed 001's appearance pass over the keyframes after the last frame,
 // its loops in loops.json (detector "sequence") and similarity.png / similarity_clean.png.
 #include <unistd.h>
@@ -18,6 +20,7 @@
 #include "slam/io/dataset.h"
 #include "slam/io/version.h"
 #include "slam/io/error.h"
+#include "slam/io/file_bytes.h"
 #include "slam/io/json_file.h"
 #include "slam/io/trajectory_io.h"
 #include "slam/loop/similarity_matrix.h"
@@ -101,6 +104,9 @@ int Run(const RunArgs& args) {
     nlohmann::json losses = nlohmann::json::array();
     const bool progress = ShowProgress(args.quiet);
     const auto run_start = std::chrono::steady_clock::now();
+    std::string frames_csv =
+        "frame,timestamp_s,keyframe,tracking_lost,tracked,inliers,spread,landmarks,refined,loop_keyframe,"
+        "loop_inliers,loop_accepted,closed,relocalized,frontend_ms\n";
     for (int i = 0; i < num_frames; ++i) {
       const auto read_start = std::chrono::steady_clock::now();
       const cv::Mat left = dataset.Left(i);
@@ -132,6 +138,16 @@ int Run(const RunArgs& args) {
         if (losses.size() < 100) losses.push_back({{"frame", i}, {"message", frame.message}});
         std::fprintf(stderr, "%sloopbench-slam: frame %d: tracking lost (%s); restarting from a new local map\n",
                      progress ? "\n" : "", i, frame.message.c_str());
+      }
+      {
+        char row[256];
+        const auto& loop = slam_frame.loop;
+        std::snprintf(row, sizeof(row), "%d,%.9f,%d,%d,%d,%d,%.4f,%d,%d,%d,%d,%d,%d,%d,%.3f\n", i, stamp_ns * 1e-9,
+                      frame.is_keyframe ? 1 : 0, frame.tracking_lost ? 1 : 0, frame.num_tracked, frame.num_inliers,
+                      frame.spread, frame.num_landmarks, frame.num_refined, loop ? loop->match_keyframe : -1,
+                      loop ? loop->inliers : 0, loop && loop->accepted ? 1 : 0, slam_frame.closed ? 1 : 0,
+                      slam_frame.relocalized ? 1 : 0, frame.times.total_s * 1e3);
+        frames_csv += row;
       }
       totals.harris_s += frame.times.harris_s;
       totals.stereo_s += frame.times.stereo_s;
@@ -182,6 +198,7 @@ int Run(const RunArgs& args) {
     io::StampedTrajectory keyframes;
     for (const auto& keyframe : system.global_map().keyframes()) keyframes.push_back({keyframe.timestamp_ns, keyframe.world_from_cam});
     io::WriteTumTrajectory(out / "keyframes.txt", keyframes, "keyframe poses after the last loop closing, world_from_left_cam");
+    io::WriteFileAtomic(out / "frames.csv", frames_csv);
     nlohmann::json candidates = nlohmann::json::array();
     for (const auto& c : system.loop_candidates()) {
       candidates.push_back({{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"detector", c.detector},

@@ -89,6 +89,24 @@ TEST(SlamCli, RunWritesTheRunFolder) {
   EXPECT_NEAR(trajectory.back().world_from_cam.translation.x(), 0.22, 0.01);
   EXPECT_EQ(trajectory[3].timestamp_ns, 300'000'000LL);
   EXPECT_GE(io::ReadTumTrajectory(run / "keyframes.txt").size(), 1u);
+  // frames.csv: a header and one row per frame; the first frame is a keyframe, later ones track.
+  std::ifstream frames_file(run / "frames.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(frames_file, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 13u);
+  EXPECT_EQ(rows[0].rfind("frame,timestamp_s,keyframe,tracking_lost,tracked,inliers,", 0), 0u) << rows[0];
+  EXPECT_EQ(rows[1].rfind("0,0.000000000,1,0,0,0,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[4].rfind("3,0.300000000,", 0), 0u) << rows[4];
+  size_t keyframe_rows = 0;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    std::istringstream fields(rows[r]);
+    std::string frame, stamp, keyframe;
+    std::getline(fields, frame, ',');
+    std::getline(fields, stamp, ',');
+    std::getline(fields, keyframe, ',');
+    keyframe_rows += keyframe == "1";
+  }
+  EXPECT_EQ(keyframe_rows, io::ReadTumTrajectory(run / "keyframes.txt").size());
   // The loop stage's files: no revisit in 12 frames along a wall, so no loop is accepted and the
   // closed trajectory is the online one.
   const auto closed = io::ReadTumTrajectory(run / "trajectory_closed.txt");
