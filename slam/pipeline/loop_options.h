@@ -28,6 +28,8 @@ struct LoopOptions {
   // go to a big keyframe seen from far off, while the nearest view is the easiest to match.
   // false = the seed's rule, the argmax only.
   bool verify_nearest_view = true;
+  // ... trying up to this many of them, nearest first, until one verifies.
+  int nearest_views = 1;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
   double view_distance_m_per_rad = 1.0;
   // An accepted loop is closed only when the frame is at least this many frames after the last

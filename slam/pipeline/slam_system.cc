@@ -105,13 +105,14 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   loop::VerifyResult verified = verifier_.Verify(left, global_map().keyframes()[static_cast<size_t>(keyframe_index)],
                                                  global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
   if (!verified.success && options_.loop.verify_nearest_view) {
-    const int nearest = NearestViewKeyframe(vote, world_from_cam_vo);
-    if (nearest >= 0 && nearest != keyframe_index) {
-      loop::VerifyResult second = verifier_.Verify(left, global_map().keyframes()[static_cast<size_t>(nearest)], global_map(),
-                                                   world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
-      if (second.success) {
-        verified = std::move(second);
+    for (int nearest : NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views)) {
+      if (nearest == keyframe_index) continue;
+      loop::VerifyResult next = verifier_.Verify(left, global_map().keyframes()[static_cast<size_t>(nearest)], global_map(),
+                                                 world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+      if (next.success) {
+        verified = std::move(next);
         keyframe_index = nearest;
+        break;
       }
     }
   }
@@ -199,11 +200,11 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   result->loop = std::move(candidate);
 }
 
-int SlamSystem::NearestViewKeyframe(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam) const {
+std::vector<int> SlamSystem::NearestViewKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam,
+                                                 int count) const {
   const auto& keyframes = global_map().keyframes();
   const auto& voting = options_.loop.voting;
-  int nearest = -1;
-  double nearest_distance = 0;
+  std::vector<std::pair<double, int>> eligible;  // (viewpoint distance, keyframe)
   for (int k = 0; k <= vote.newest_candidate && k < static_cast<int>(vote.votes_per_keyframe.size()); ++k) {
     const int votes = vote.votes_per_keyframe[static_cast<size_t>(k)];
     const int owned = static_cast<int>(keyframes[static_cast<size_t>(k)].landmark_ids.size());
@@ -212,11 +213,13 @@ int SlamSystem::NearestViewKeyframe(const loop::VoteResult& vote, const geometry
     const double distance = (pose.translation - world_from_cam.translation).norm() +
                             options_.loop.view_distance_m_per_rad *
                                 geometry::RotationAngleRad(pose.rotation.inverse() * world_from_cam.rotation);
-    if (nearest < 0 || distance < nearest_distance) {
-      nearest = k;
-      nearest_distance = distance;
-    }
+    eligible.emplace_back(distance, k);
   }
+  // Ties go to the older keyframe: (distance, index) pairs sort by both.
+  const size_t kept = std::min(eligible.size(), static_cast<size_t>(std::max(0, count)));
+  std::partial_sort(eligible.begin(), eligible.begin() + static_cast<std::ptrdiff_t>(kept), eligible.end());
+  std::vector<int> nearest;
+  for (size_t i = 0; i < kept; ++i) nearest.push_back(eligible[i].second);
   return nearest;
 }
 

@@ -73,8 +73,9 @@ class SlamSystem {
  private:
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, SlamFrameResult* result);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
-  // The eligible keyframe (LoopOptions::verify_nearest_view) nearest the pose, -1 if none.
-  int NearestViewKeyframe(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam) const;
+  // The `count` eligible keyframes (LoopOptions::verify_nearest_view) nearest the pose, nearest first.
+  std::vector<int> NearestViewKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam,
+                                        int count) const;
 
   SlamOptions options_;
   odometry::StereoOdometry odometry_;

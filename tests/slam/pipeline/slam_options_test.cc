@@ -20,13 +20,14 @@ std::string ErrorOf(const nlohmann::json& config) {
 
 TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   const nlohmann::json config = {
-      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"vote", {{"min_age_s", 3.0}}},
+      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"nearest_views", 3}, {"vote", {{"min_age_s", 3.0}}},
                 {"verify", {{"guided_klt", false}}}, {"corner", {{"theta_deg", 20.0}}}}},
       {"closing", {{"method", "pose_graph"}, {"enabled", false}}}};
   const SlamOptions options = ReadSlamOptions(config, "run.json");
   EXPECT_EQ(options.loop.vote_every_frames, 2);
   EXPECT_DOUBLE_EQ(options.loop.max_jump_per_m, 0.03);
   EXPECT_DOUBLE_EQ(options.loop.voting.min_age_s, 3.0);
+  EXPECT_EQ(options.loop.nearest_views, 3);
   EXPECT_FALSE(options.loop.verify.guided_klt);
   EXPECT_DOUBLE_EQ(options.loop.corner.theta_deg, 20.0);
   // The verifier's matcher keeps its own default beside a given key (P3P checks its matches).
@@ -47,6 +48,8 @@ TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
   EXPECT_NE(ErrorOf({{"loop", {{"vote", {{"min_age", 1}}}}}}).find("loop.vote.min_age"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"vote_every_frames", 0}}}}).find("loop.vote_every_frames"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"consistency_m", -1.0}}}}).find("loop.consistency_m"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"nearest_views", 0}}}}).find("loop.nearest_views"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"vote", {{"min_path_m", -1.0}}}}}}).find("loop.vote.min_path_m"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"verify", {{"guided_window_px", 4}}}}}}).find("loop.verify.guided_window_px"),
             std::string::npos);
   EXPECT_NE(ErrorOf({{"closing", {{"method", "magic"}}}}).find("closing.method"), std::string::npos);
