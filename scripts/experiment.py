@@ -14,8 +14,8 @@ option: a dataset is never replaced silently); a folder without dataset.json is 
 render and is resumed. The run is reused when its command line had exactly the experiment's slam
 overrides and vocabulary, else slam runs again. The drift figures (ATE, KITTI drift, the target)
 are the odometry's before any loop closing: from a second run with voting off (run_vo) unless the
-experiment turns voting off itself; the loop figures come from the full run. Exit code: 0 ok, 2 bad input, 1 a tool failed, 3 a
-target in "targets" was missed.
+experiment turns voting off itself; the loop figures come from the full run. Exit code: 0 ok, 2 bad
+input, 1 a tool failed, 3 a target in "targets" was missed.
 Debian's python3 only (standard library; numpy/matplotlib are not needed).
 """
 import argparse

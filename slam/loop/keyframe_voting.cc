@@ -152,7 +152,9 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
   if (options_.min_path_m > 0 && last_candidate >= 0) {
     // Back along the keyframes from the current pose until min_path_m of path lies between.
     const auto& keyframes = map.keyframes();
-    const auto centre = [&](int k) -> const Eigen::Vector3d& { return keyframes[static_cast<size_t>(k)].world_from_cam.translation; };
+    const auto centre = [&](int k) -> const Eigen::Vector3d& {
+      return keyframes[static_cast<size_t>(k)].world_from_cam.translation;
+    };
     double path_m = (world_from_cam.translation - centre(newest)).norm();
     int k = newest;
     while (k > 0 && path_m < options_.min_path_m) {

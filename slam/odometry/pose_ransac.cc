@@ -1,7 +1,5 @@
 #include "slam/odometry/pose_ransac.h"
 
-#include "slam/odometry/robust_pose_refinement.h"
-
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -9,6 +7,7 @@
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/odometry/robust_pose_refinement.h"
 
 namespace loopbench::odometry {
 namespace {

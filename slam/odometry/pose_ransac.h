@@ -1,6 +1,6 @@
 // Absolute pose from 2-D/3-D correspondences (seed 000 §II-C): the 3-point algorithm (OpenCV
-// P3P or AP3P) inside RANSAC, then Levenberg-Marquardt refinement of the reprojection error on
-// the inliers. Samples come from counter-based hashing of (seed, frame, iteration), so the
+// P3P or AP3P) inside RANSAC with local optimisation, then Levenberg-Marquardt refinement of the
+// reprojection error on the inliers and a robust refinement over every correspondence. Samples come from counter-based hashing of (seed, frame, iteration), so the
 // result does not depend on any global random state.
 #pragma once
 

@@ -20,7 +20,8 @@ struct RobustRefineSettings {
 };
 
 // Starts at `cam_from_world`; returns the refined pose (the start when the system is degenerate).
-geometry::Rigid3d RefinePoseRobust(const geometry::Rigid3d& cam_from_world, const std::vector<cv::Point3d>& points_in_world,
+geometry::Rigid3d RefinePoseRobust(const geometry::Rigid3d& cam_from_world,
+                                   const std::vector<cv::Point3d>& points_in_world,
                                    const std::vector<cv::Point2d>& pixels_px, const geometry::PinholeCamera& camera,
                                    const RobustRefineSettings& settings);
 

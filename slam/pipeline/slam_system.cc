@@ -107,8 +107,9 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   if (!verified.success && options_.loop.verify_nearest_view) {
     for (int nearest : NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views)) {
       if (nearest == keyframe_index) continue;
-      loop::VerifyResult next = verifier_.Verify(left, global_map().keyframes()[static_cast<size_t>(nearest)], global_map(),
-                                                 world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+      const odometry::Keyframe& candidate_keyframe = global_map().keyframes()[static_cast<size_t>(nearest)];
+      loop::VerifyResult next = verifier_.Verify(left, candidate_keyframe, global_map(), world_from_cam_vo,
+                                                 static_cast<std::uint64_t>(frame_index));
       if (next.success) {
         verified = std::move(next);
         keyframe_index = nearest;

@@ -153,9 +153,10 @@ TEST(RobustPoseRefinement, HuberWeightsResistBiasedTracksThatLeastSquaresFollows
       RefinePoseRobust(problem.cam_from_world, problem.points, problem.pixels, Camera(), {0.3, 4.0, 30});
   const geometry::Rigid3d least_squares =
       RefinePoseRobust(problem.cam_from_world, problem.points, problem.pixels, Camera(), {1e9, 4.0, 30});
-  const double robust_deg = geometry::RotationAngleRad(robust.rotation.inverse() * problem.cam_from_world.rotation) * 180 / M_PI;
-  const double ls_deg =
-      geometry::RotationAngleRad(least_squares.rotation.inverse() * problem.cam_from_world.rotation) * 180 / M_PI;
+  const auto error_deg = [&](const geometry::Rigid3d& pose) {
+    return geometry::RotationAngleRad(pose.rotation.inverse() * problem.cam_from_world.rotation) * 180 / M_PI;
+  };
+  const double robust_deg = error_deg(robust), ls_deg = error_deg(least_squares);
   std::printf("robust %.4f deg, least squares %.4f deg\n", robust_deg, ls_deg);
   EXPECT_GT(ls_deg, 0.05);
   EXPECT_LT(robust_deg, 0.5 * ls_deg);

@@ -20,7 +20,8 @@ std::string ErrorOf(const nlohmann::json& config) {
 
 TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   const nlohmann::json config = {
-      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"nearest_views", 3}, {"vote", {{"min_age_s", 3.0}}},
+      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"nearest_views", 3},
+                {"vote", {{"min_age_s", 3.0}}},
                 {"verify", {{"guided_klt", false}}}, {"corner", {{"theta_deg", 20.0}}}}},
       {"closing", {{"method", "pose_graph"}, {"enabled", false}}}};
   const SlamOptions options = ReadSlamOptions(config, "run.json");
