@@ -25,6 +25,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from loopbench_scripts import dotted  # noqa: E402
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 KNOWN_KEYS = {"name", "description", "scene", "trajectory", "render_set", "render_frames", "slam_set", "slam_vocab",
               "eval", "targets"}
@@ -37,14 +40,18 @@ def fail(message):
     sys.exit(2)
 
 
-def load_experiment(path):
+def read_json_or_fail(path):
     try:
         with open(path) as f:
-            spec = json.load(f)
+            return json.load(f)
     except OSError as e:
         fail(f"{path}: cannot read ({e.strerror})")
     except json.JSONDecodeError as e:
         fail(f"{path}: line {e.lineno}: malformed JSON: {e.msg}")
+
+
+def load_experiment(path):
+    spec = read_json_or_fail(path)
     if not isinstance(spec, dict):
         fail(f"{path}: expected a JSON object")
     for key in spec:
@@ -89,9 +96,10 @@ def render_mismatches(dataset_json, render_set):
     mismatches = []
     for assignment in render_set:
         key, _, text = assignment.partition("=")
-        value = options
-        for part in key.split("."):
-            value = value.get(part) if isinstance(value, dict) else None
+        try:
+            value = dotted.get(options, key)
+        except dotted.Missing:
+            value = None
         if value is None or not same_value(value, parse_value(text)):
             rendered = "no such option" if value is None else json.dumps(value)
             mismatches.append(f"{key}: rendered with {rendered}, the experiment asks {text}")
@@ -105,16 +113,6 @@ def run_is_current(run_json, slam_set, vocab_path):
     sets = [words[i + 1] for i in range(len(words) - 1) if words[i] == "--set"]
     vocabs = [words[i + 1] for i in range(len(words) - 1) if words[i] == "--vocab"]
     return sets == list(slam_set) and vocabs == ([vocab_path] if vocab_path else [])
-
-
-def read_json_or_fail(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        fail(f"{path}: cannot read ({e.strerror})")
-    except json.JSONDecodeError as e:
-        fail(f"{path}: line {e.lineno}: malformed JSON: {e.msg}")
 
 
 def run(command, what):

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <utility>
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
@@ -225,7 +226,7 @@ PoseRansacResult EstimatePoseRansac(const std::vector<cv::Point3d>& points, cons
     double sum = 0;
     const int count = CountInliers(refined, points, pixels, camera, options.max_reprojection_px, &inliers, &sum);
     result.cam_from_world = refined;
-    result.inliers = inliers;
+    result.inliers = std::move(inliers);
     result.num_inliers = count;
     best_sum = sum;
   }
