@@ -102,41 +102,68 @@ cv::Mat CircleSiftDescriptor(const ImagePyramid& pyramid, const Circle& circle, 
   const int half = patch.cols / 2;
   const double radius = HalfWindow(options);
   const double sigma = radius;
-  float histogram[kCells * kCells * kOrientationBins] = {};
-  // The Gaussian weight is separable: one exp per row and column instead of one per pixel.
-  std::vector<double> weight_1d(static_cast<size_t>(patch.cols));
-  for (int k = 0; k < patch.cols; ++k) weight_1d[static_cast<size_t>(k)] = std::exp(-(k - half) * (k - half) / (2 * sigma * sigma));
+  // The spatial part of SIFT's trilinear binning is separable too: a pixel's column alone fixes
+  // its cell column and weight, its row its cell row. So each is computed once per column and
+  // row, and the per-pixel work is the gradient, its orientation bin and eight additions. The
+  // histogram carries a border cell on every side, so pixels of the outer half-cells need no
+  // bounds tests; the border is dropped at the end.
+  constexpr int kPadded = kCells + 2;
+  float padded[kPadded * kPadded * kOrientationBins] = {};
+  struct Axis {
+    int cell = 0;         // padded index of the lower cell
+    float weight = 0;     // Gaussian weight of the pixel
+    float fraction = 0;   // share of the upper cell
+    bool inside = false;  // within the window (cells -1 .. kCells)
+  };
+  std::vector<Axis> axis(static_cast<size_t>(patch.cols));
+  for (int k = 0; k < patch.cols; ++k) {
+    const double d = k - half;
+    // Cell coordinate in [-0.5, kCells - 0.5] over the window [-radius, radius].
+    const double c = (d + radius) / (2 * radius) * kCells - 0.5;
+    Axis& entry = axis[static_cast<size_t>(k)];
+    entry.inside = c > -1 && c < kCells;
+    if (!entry.inside) continue;
+    const int lower = static_cast<int>(std::floor(c));
+    entry.cell = lower + 1;
+    entry.fraction = static_cast<float>(c - lower);
+    entry.weight = static_cast<float>(std::exp(-d * d / (2 * sigma * sigma)));
+  }
+  const float bins_per_rad = static_cast<float>(kOrientationBins / (2 * M_PI));
   for (int v = 1; v < patch.rows - 1; ++v) {
+    const Axis& row = axis[static_cast<size_t>(v)];
+    if (!row.inside) continue;
+    const float* above = patch.ptr<float>(v - 1);
+    const float* centre = patch.ptr<float>(v);
+    const float* below = patch.ptr<float>(v + 1);
     for (int u = 1; u < patch.cols - 1; ++u) {
-      const double du = u - half, dv = v - half;
-      // Cell coordinates in [-0.5, kCells - 0.5] over the window [-radius, radius].
-      const double cx = (du + radius) / (2 * radius) * kCells - 0.5;
-      const double cy = (dv + radius) / (2 * radius) * kCells - 0.5;
-      if (cx <= -1 || cx >= kCells || cy <= -1 || cy >= kCells) continue;
-      const double gx = patch.at<float>(v, u + 1) - patch.at<float>(v, u - 1);
-      const double gy = patch.at<float>(v + 1, u) - patch.at<float>(v - 1, u);
-      const double magnitude =
-          std::sqrt(gx * gx + gy * gy) * weight_1d[static_cast<size_t>(u)] * weight_1d[static_cast<size_t>(v)];
-      double co = FastAtan2(gy, gx) / (2 * M_PI) * kOrientationBins;
-      if (co < 0) co += kOrientationBins;
-      const int x0 = static_cast<int>(std::floor(cx)), y0 = static_cast<int>(std::floor(cy));
-      const int o0 = static_cast<int>(std::floor(co));
-      const double fx = cx - x0, fy = cy - y0, fo = co - o0;
+      const Axis& column = axis[static_cast<size_t>(u)];
+      if (!column.inside) continue;
+      const float gx = centre[u + 1] - centre[u - 1];
+      const float gy = below[u] - above[u];
+      const float magnitude = std::sqrt(gx * gx + gy * gy) * column.weight * row.weight;
+      float orientation = static_cast<float>(FastAtan2(gy, gx)) * bins_per_rad;
+      if (orientation < 0) orientation += kOrientationBins;
+      int o0 = static_cast<int>(orientation);
+      const float fo = orientation - static_cast<float>(o0);
+      o0 &= kOrientationBins - 1;  // orientation may round up to exactly kOrientationBins
+      const int o1 = (o0 + 1) & (kOrientationBins - 1);
+      const float wy[2] = {1 - row.fraction, row.fraction};
+      const float wx[2] = {1 - column.fraction, column.fraction};
       for (int dy = 0; dy < 2; ++dy) {
-        const int y = y0 + dy;
-        if (y < 0 || y >= kCells) continue;
-        const double wy = dy ? fy : 1 - fy;
+        float* cells = padded + ((row.cell + dy) * kPadded + column.cell) * kOrientationBins;
         for (int dx = 0; dx < 2; ++dx) {
-          const int x = x0 + dx;
-          if (x < 0 || x >= kCells) continue;
-          const double wx = dx ? fx : 1 - fx;
-          for (int dorient = 0; dorient < 2; ++dorient) {
-            const int o = (o0 + dorient) % kOrientationBins;
-            const double wo = dorient ? fo : 1 - fo;
-            histogram[(y * kCells + x) * kOrientationBins + o] += static_cast<float>(magnitude * wx * wy * wo);
-          }
+          const float w = magnitude * wy[dy] * wx[dx];
+          cells[dx * kOrientationBins + o0] += w * (1 - fo);
+          cells[dx * kOrientationBins + o1] += w * fo;
         }
       }
+    }
+  }
+  float histogram[kCells * kCells * kOrientationBins];
+  for (int y = 0; y < kCells; ++y) {
+    for (int x = 0; x < kCells; ++x) {
+      std::copy_n(padded + ((y + 1) * kPadded + x + 1) * kOrientationBins, kOrientationBins,
+                  histogram + (y * kCells + x) * kOrientationBins);
     }
   }
   cv::Mat descriptor(1, kCells * kCells * kOrientationBins, CV_32FC1, histogram);

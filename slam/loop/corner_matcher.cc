@@ -1,6 +1,7 @@
 #include "slam/loop/corner_matcher.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -10,6 +11,7 @@
 #include "slam/io/error.h"
 #include "slam/loop/circle_corroboration.h"
 #include "slam/loop/circle_descriptor.h"
+#include "slam/loop/fast_atan2.h"
 
 namespace loopbench::loop {
 namespace {
@@ -41,6 +43,16 @@ cv::Mat ToGrey(const cv::Mat& image) {
 }
 
 cv::Point2d ToD(const cv::Point2f& p) { return {p.x, p.y}; }
+
+// SubtendedAnglesRad through FastAtan2, whose error (under 2e-6 rad) this margin covers.
+constexpr double kApproxAngleMarginRad = 1e-5;
+std::array<double, 3> ApproxSubtendedAnglesRad(const cv::Point2d& centre, const cv::Point2d (&x)[3]) {
+  auto angle = [&](const cv::Point2d& from, const cv::Point2d& to) {
+    const cv::Point2d a = from - centre, b = to - centre;
+    return FastAtan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
+  };
+  return {angle(x[0], x[1]), angle(x[1], x[2]), angle(x[2], x[0])};
+}
 
 // The rotation of the triple about the circle centres: mean of the three direction changes.
 double MeanRotationRad(const Circle& a, const Circle& b, const cv::Point2d (&pa)[3], const cv::Point2d (&pb)[3]) {
@@ -473,35 +485,52 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       }
     }
     if (neighbours.size() < 2) continue;
+    // The second match is drawn; the third is the first neighbour, from a drawn start, that
+    // passes every geometric test with the other two. Drawing it too would need all three
+    // matches right by chance; searching it needs only two, which under a large view change
+    // (a tenth of the initial matches right, say) makes a consistent triple ten times likelier
+    // per trial, for the price of a few cheap angle tests.
     const size_t j = Draw(options_.seed, t, 1) % neighbours.size();
-    size_t k = Draw(options_.seed, t, 2) % (neighbours.size() - 1);
-    if (k >= j) ++k;
-    const int triple[3] = {first, neighbours[j], neighbours[k]};
-    if (initial[static_cast<size_t>(triple[1])].a == initial[static_cast<size_t>(triple[2])].a ||
-        initial[static_cast<size_t>(triple[1])].b == initial[static_cast<size_t>(triple[2])].b) {
-      continue;
-    }
+    const size_t start = Draw(options_.seed, t, 2) % (neighbours.size() - 1);
+    int triple[3] = {first, neighbours[j], -1};
     cv::Point2d pa[3], pb[3];
-    for (int m = 0; m < 3; ++m) {
+    std::optional<Circle> circle_a, circle_b;
+    for (int m = 0; m < 2; ++m) {
       const IndexMatch& match = initial[static_cast<size_t>(triple[m])];
       pa[m] = ToD(result.corners_a[static_cast<size_t>(match.a)]);
       pb[m] = ToD(result.corners_b[static_cast<size_t>(match.b)]);
     }
-    // Eq. (4)-(5).
-    const std::optional<Circle> circle_a = CircleThrough(pa[0], pa[1], pa[2]);
-    const std::optional<Circle> circle_b = CircleThrough(pb[0], pb[1], pb[2]);
-    if (!circle_a || !circle_b) continue;
-    auto radius_ok = [&](const Circle& circle) {
-      return circle.radius_px >= options_.min_radius_px && circle.radius_px <= options_.max_radius_px;
-    };
-    if (!radius_ok(*circle_a) || !radius_ok(*circle_b)) continue;
-    const double scale = circle_b->radius_px / circle_a->radius_px;
-    if (scale > options_.max_scale_ratio || scale < 1 / options_.max_scale_ratio) continue;
-    // Eq. (6).
-    if (!AnglesAgree(SubtendedAnglesRad(circle_a->centre_px, pa[0], pa[1], pa[2]),
-                     SubtendedAnglesRad(circle_b->centre_px, pb[0], pb[1], pb[2]), theta_rad)) {
-      continue;
+    for (size_t step = 0; step + 1 < neighbours.size(); ++step) {
+      size_t k = (start + step) % (neighbours.size() - 1);
+      if (k >= j) ++k;
+      const IndexMatch& third = initial[static_cast<size_t>(neighbours[k])];
+      if (initial[static_cast<size_t>(triple[1])].a == third.a || initial[static_cast<size_t>(triple[1])].b == third.b) {
+        continue;
+      }
+      pa[2] = ToD(result.corners_a[static_cast<size_t>(third.a)]);
+      pb[2] = ToD(result.corners_b[static_cast<size_t>(third.b)]);
+      // Eq. (4)-(5).
+      circle_a = CircleThrough(pa[0], pa[1], pa[2]);
+      circle_b = CircleThrough(pb[0], pb[1], pb[2]);
+      if (!circle_a || !circle_b) continue;
+      auto radius_ok = [&](const Circle& circle) {
+        return circle.radius_px >= options_.min_radius_px && circle.radius_px <= options_.max_radius_px;
+      };
+      if (!radius_ok(*circle_a) || !radius_ok(*circle_b)) continue;
+      const double scale = circle_b->radius_px / circle_a->radius_px;
+      if (scale > options_.max_scale_ratio || scale < 1 / options_.max_scale_ratio) continue;
+      // Eq. (6), first with the polynomial arctangent (within 2e-6 rad, hence the margin): the
+      // search runs it on most neighbours, and libm's atan2 was a third of the search's time.
+      if (!AnglesAgree(ApproxSubtendedAnglesRad(circle_a->centre_px, pa), ApproxSubtendedAnglesRad(circle_b->centre_px, pb),
+                       theta_rad + kApproxAngleMarginRad) ||
+          !AnglesAgree(SubtendedAnglesRad(circle_a->centre_px, pa[0], pa[1], pa[2]),
+                       SubtendedAnglesRad(circle_b->centre_px, pb[0], pb[1], pb[2]), theta_rad)) {
+        continue;
+      }
+      triple[2] = neighbours[k];
+      break;
     }
+    if (triple[2] < 0) continue;
     ++result.angle_tests_passed;
 
     // Step 4: the circles' SIFT descriptors.

@@ -27,10 +27,13 @@ struct CornerMatcherOptions {
   // winner-take-all). Under a view change the true partner is often not the NCC winner.
   int ncc_candidates = 3;
 
-  // Step 2. A triple draws its first match uniformly among the candidates and the other two among
+  // Step 2. A triple draws its first match uniformly among the candidates and its second among
   // the candidates whose corner in image 1 lies within this distance of the first (px; 0 = the
-  // whole image, the paper's plain random choice). Nearby triples span small circles, whose
-  // similarity model holds and which are inliers together more often.
+  // whole image); its third is the first of those neighbours, from a drawn start, that passes
+  // the radius, scale and angle tests with the other two (the paper draws all three at random).
+  // Nearby triples span small circles, whose similarity model holds and which are inliers
+  // together more often; searching the third makes a consistent triple need two right matches
+  // by chance instead of three (Table I: 11 of 20 pairs matched instead of 9).
   double triple_neighbourhood_px = 60;
   // Circles with a radius outside [min_radius_px, max_radius_px] (in either image) are skipped:
   // tiny ones carry no texture for a descriptor, huge ones (nearly collinear points) no locality.
@@ -50,8 +53,10 @@ struct CornerMatcherOptions {
   int descriptor_radius_px = 12;
   // Half-width of the descriptor window as a multiple of the circle's radius.
   double descriptor_support_scale = 1.0;
-  // A circle pair is accepted when the Euclidean distance of the unit-norm descriptors is below this.
-  double descriptor_max_distance = 0.45;
+  // A circle pair is accepted when the Euclidean distance of the unit-norm descriptors is below
+  // this. 0.40 since the third match of a triple is searched (step 2): more triples reach this
+  // test, wrong ones among them, and at 0.45 Table I's accuracy fell from 98.9 % to 95.5 %.
+  double descriptor_max_distance = 0.40;
 
   // Corroboration (beyond the paper, slam/loop/circle_corroboration.h): with two or more
   // accepted circle pairs, each pair's similarity predicts where the others' centres land in
@@ -69,10 +74,12 @@ struct CornerMatcherOptions {
   // Step 6. Number of random triples drawn before stopping (also stops when fewer than 3
   // candidates remain).
   int max_trials = 3000;
-  // At most this many descriptor pairs are computed (the costly part of a trial).
-  int max_descriptor_pairs = 150;
+  // At most this many descriptor pairs are computed (with KLT inside accepted circles, the costly
+  // part of a trial). Since the third match is searched, most trials that get this far have a
+  // consistent triple, and 20 match as many Table I pairs as 150 did at a fifth of the time.
+  int max_descriptor_pairs = 20;
   // Stop drawing triples after this many accepted circles: growth (below) covers the rest.
-  int max_circles = 12;
+  int max_circles = 6;
 
   // Step 5. Corners of image 1 within this multiple of the circle's radius are tracked.
   double klt_region_scale = 1.5;

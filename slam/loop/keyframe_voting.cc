@@ -145,7 +145,10 @@ VoteResult KeyframeVoter::Vote(const odometry::GlobalMap& map, const geometry::R
   int last_candidate = newest - options_.exclude_recent_keyframes;
   if (now_ns >= 0) {
     const auto min_age_ns = static_cast<std::int64_t>(options_.min_age_s * 1e9);
-    while (last_candidate >= 0 && map.keyframes()[static_cast<size_t>(last_candidate)].timestamp_ns > now_ns - min_age_ns) {
+    // Exactly min_age_s old is still too young: eval's ground-truth loops need |t_i - t_j| > 5 s
+    // strictly, and at 10 fps a frame 50 frames back is exactly 5 s old (twin_corridors: three
+    // accepted loops at 5.0 s that the ground truth calls false).
+    while (last_candidate >= 0 && map.keyframes()[static_cast<size_t>(last_candidate)].timestamp_ns >= now_ns - min_age_ns) {
       --last_candidate;
     }
   }

@@ -20,8 +20,9 @@ namespace loopbench::loop {
 struct VoteOptions {
   // The newest this many keyframes never become candidates: they are being tracked, not revisited.
   int exclude_recent_keyframes = 10;
-  // ... nor do keyframes younger than this (s; when Vote gets the current time): a place seen a
-  // few seconds ago is still being tracked; eval's ground-truth loops start at 5 s apart too.
+  // ... nor do keyframes younger than this or exactly this old (s; when Vote gets the current
+  // time): a place seen a few seconds ago is still being tracked; eval's ground-truth loops need
+  // more than 5 s between the frames too.
   double min_age_s = 5.0;
   // ... nor do keyframes less than this far back along the estimated path (m; 0 = no test): the
   // place passed 2 m ago is the same stretch, not a revisit (eval's ground-truth loops need a

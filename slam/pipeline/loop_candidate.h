@@ -27,6 +27,9 @@ struct LoopCandidate {
   double rms_px = 0;
   double position_jump_m = 0;    // |t_b - t_f|: how far the loop moves the current camera
   double rotation_jump_deg = 0;  // angle of R_f^-1 R_b
+  // Overlap(query, keyframe) estimated from the query's stereo and the loop pose (LoopOptions::
+  // min_view_overlap); -1 when not estimated (verification failed, or the test is off).
+  double view_overlap = -1;
   geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
 };
 

@@ -52,6 +52,14 @@ struct LoopOptions {
   // is then accepted too (in loops.json; the closing runs at the later, confirming frame).
   // false = accept every verified loop.
   bool require_consistent_pair = true;
+  // A verified loop is accepted only when the two views overlap by at least this much. eval calls
+  // a pair a ground-truth loop from an overlap of 0.3 (DESIGN.md); this estimates that overlap from
+  // the current frame's stereo depth on eval's 32 x 24 grid and the loop pose
+  // (slam/loop/view_overlap.h). Corners shared by a close and a distant, oblique view of one shelf
+  // verify a right pose at overlaps of 0.1-0.3: a correct geometry, but not the revisit the
+  // dataset calls a loop. The estimate has no occlusion test, so it runs high: +0.017 on average
+  // (r = 0.989 against eval's, office 5 laps), hence 0.02 above eval's 0.3. 0 = off.
+  double min_view_overlap = 0.32;
   double consistency_m = 0.05;
   double consistency_deg = 1.0;
   // The loop it must agree with may be up to this many voting frames back (1 = the previous one):

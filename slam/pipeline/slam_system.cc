@@ -6,6 +6,7 @@
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/loop/view_overlap.h"
 
 namespace loopbench::pipeline {
 namespace {
@@ -40,7 +41,8 @@ nlohmann::json ToJson(const SlamOptions& options) {
 
 SlamSystem::SlamSystem(const geometry::StereoRig& rig, const SlamOptions& options,
                        const geometry::Rigid3d& world_from_first_cam)
-    : options_(options),
+    : rig_(rig),
+      options_(options),
       odometry_(rig, options.odometry, world_from_first_cam),
       voter_(options.loop.voting, rig.camera),
       verifier_(options.loop.verify, options.loop.corner, rig.camera),
@@ -84,7 +86,7 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
       RunRelocalization(frame_index, left, &result);
     }
   } else if (options_.loop.vote_enabled && frame_index % options_.loop.vote_every_frames == 0) {
-    RunVoting(frame_index, timestamp_ns, left, &result);
+    RunVoting(frame_index, timestamp_ns, left, right, &result);
   }
   result.lost = lost_first_keyframe_ >= 0;
   result.world_from_cam = odometry_.pose();
@@ -93,7 +95,8 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
   return result;
 }
 
-void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, SlamFrameResult* result) {
+void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
+                           SlamFrameResult* result) {
   auto start = std::chrono::steady_clock::now();
   const geometry::Rigid3d world_from_cam_vo = odometry_.pose();
   const loop::VoteResult vote = voter_.Vote(global_map(), world_from_cam_vo, timestamp_ns);
@@ -140,6 +143,17 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     candidate.message = "correction " + std::to_string(verified.position_jump_m) + " m, " +
                         std::to_string(verified.rotation_jump_deg) + " deg exceeds the drift bound " +
                         std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
+  }
+  if (candidate.accepted && options_.loop.min_view_overlap > 0) {
+    const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * verified.world_from_cam;
+    candidate.view_overlap = loop::EstimateViewOverlap(left, right, rig_, keyframe_from_current,
+                                                       options_.odometry.stereo, loop::ViewOverlapOptions{})
+                                 .overlap;
+    if (candidate.view_overlap < options_.loop.min_view_overlap) {
+      candidate.accepted = false;
+      candidate.message = "estimated view overlap " + std::to_string(candidate.view_overlap) + " below " +
+                          std::to_string(options_.loop.min_view_overlap);
+    }
   }
   const geometry::Rigid3d correction = verified.world_from_cam * world_from_cam_vo.Inverse();
   if (candidate.accepted && options_.loop.require_consistent_pair) {

@@ -71,12 +71,14 @@ class SlamSystem {
   int num_closings() const { return num_closings_; }
 
  private:
-  void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, SlamFrameResult* result);
+  void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
+                 SlamFrameResult* result);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
   // The `count` eligible keyframes (LoopOptions::verify_nearest_view) nearest the pose, nearest first.
   std::vector<int> NearestViewKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam,
                                         int count) const;
 
+  geometry::StereoRig rig_;
   SlamOptions options_;
   odometry::StereoOdometry odometry_;
   loop::KeyframeVoter voter_;

@@ -111,12 +111,12 @@ TEST(KeyframeVoting, YoungKeyframesAreNeverCandidates) {
   options.min_vote_fraction = 0;
   options.min_age_s = 5.0;
   KeyframeVoter voter(options, Camera());
-  // At keyframe 20's pose at t = 22 s the keyframes of the last 5 s (18..22) are out.
+  // At keyframe 20's pose at t = 22 s the keyframes of the last 5 s (18..22) are out, and so is
+  // 17, exactly 5 s old: eval's ground-truth loops need more than 5 s.
   const std::int64_t now_ns = std::int64_t{22'000'000'000};
   const VoteResult aged = voter.Vote(map, PoseAt(20 * kSpacingRad), now_ns);
   ASSERT_TRUE(aged.success) << aged.message;
-  EXPECT_LE(aged.keyframe_index, 17);
-  EXPECT_EQ(aged.keyframe_index, 17);  // the nearest old neighbour still sees part of the view
+  EXPECT_EQ(aged.keyframe_index, 16);  // the nearest old neighbour still sees part of the view
   // Without the current time there is no age test: keyframe 20 itself wins.
   EXPECT_EQ(voter.Vote(map, PoseAt(20 * kSpacingRad)).keyframe_index, 20);
 }

@@ -1,0 +1,50 @@
+// The overlap of two views as eval defines a loop (DESIGN.md "Definitions (eval)": Overlap(i, j),
+// the fraction of a regular grid of i's pixels with depth that are visible in j), estimated
+// online from what the SLAM has: the current frame's own stereo depth at the grid points and a
+// verified pose of the current camera relative to the keyframe's.
+//
+// Why: a loop verifies when the two images share enough corners for a pose, which happens at
+// overlaps well under the 0.3 that makes a ground-truth loop (a shelf seen from across the room
+// and from beside it). Such a loop is geometrically right but, by the dataset's definition, not
+// a revisit. With the verified pose the overlap itself can be estimated and tested, which the
+// inlier count or the vote fraction cannot stand in for (both are high for a close, oblique view).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "slam/features/stereo_matcher.h"
+#include "slam/geometry/rigid3.h"
+#include "slam/geometry/stereo_rig.h"
+
+namespace loopbench::loop {
+
+struct ViewOverlapOptions {
+  // The grid of eval's Overlap (eval/oracle/overlap.h): samples across and down the image.
+  int grid_cols = 32;
+  int grid_rows = 24;
+  // InputError naming the field for a value out of range.
+  void Check() const;
+};
+
+struct ViewOverlapEstimate {
+  int grid_points = 0;      // grid_cols x grid_rows
+  int with_depth = 0;       // grid points the stereo matcher found a disparity for
+  int in_view = 0;          // of them, in front of the other camera and inside its image
+  // in_view / with_depth (0 without depth anywhere): the overlap over the grid points whose depth
+  // is known, as eval's is over the pixels with finite depth. Without an occlusion test (the
+  // keyframe's depth is not kept), so an upper bound where the other view is occluded.
+  double overlap = 0;
+};
+
+// The grid's pixel centres: column k at round((k + 0.5) * width / cols - 0.5), rows alike (eval's grid).
+std::vector<cv::Point2f> OverlapGridPixels(const geometry::PinholeCamera& camera, const ViewOverlapOptions& options);
+
+// Overlap(current, other): the grid of the current left image is matched into the current right
+// image (`stereo`, the odometry's 1-D KLT by default), back-projected and moved into the other
+// camera by `other_cam_from_current_cam`.
+ViewOverlapEstimate EstimateViewOverlap(const cv::Mat& current_left, const cv::Mat& current_right,
+                                        const geometry::StereoRig& rig,
+                                        const geometry::Rigid3d& other_cam_from_current_cam,
+                                        const features::StereoMatchOptions& stereo, const ViewOverlapOptions& options);
+
+}  // namespace loopbench::loop
