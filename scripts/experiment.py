@@ -115,6 +115,12 @@ def run_is_current(run_json, slam_set, vocab_path):
     return sets == list(slam_set) and vocabs == ([vocab_path] if vocab_path else [])
 
 
+def made_by_older_build(run_json_path, slam_binary):
+    """Whether the slam executable was built after the run was made: its defaults may have changed
+    since, and the run's figures then describe the old code, whatever the overrides say."""
+    return os.path.getmtime(slam_binary) > os.path.getmtime(run_json_path)
+
+
 def run(command, what):
     print("+ " + " ".join(command), flush=True)
     start = time.monotonic()
@@ -204,11 +210,15 @@ def main():
     slam_set = spec.get("slam_set", []) + args.set
 
     def slam(run_folder, sets, vocab, what):
-        """Runs slam into run_folder unless a current run is there (run_is_current)."""
+        """Runs slam into run_folder unless a current run is there (run_is_current, and made by
+        this build of loopbench-slam or a later one)."""
         run_json = os.path.join(run_folder, "run.json")
         current = os.path.exists(run_json) and run_is_current(read_json_or_fail(run_json), sets, vocab)
         if os.path.exists(run_json) and not current:
             print(f"run {run_folder} was made with other slam options; running slam again")
+        elif current and made_by_older_build(run_json, tools["loopbench-slam"]):
+            print(f"run {run_folder} is older than {tools['loopbench-slam']}; running slam again")
+            current = False
         if args.force_slam or not current:
             command = [tools["loopbench-slam"], "run", dataset, "--out", run_folder]
             for assignment in sets:
@@ -273,7 +283,10 @@ def main():
             "relocalizations": find(run_info, "loops.relocalizations"),
             "loop_precision": find(run_metrics, "loops.vote.precision"),
             "loop_recall": find(run_metrics, "loops.vote.recall"),
+            # Over every voting candidate ranked by its inlier count, accepted or not ...
             "loop_recall_at_100_precision": find(run_metrics, "loops.vote.recall_at_100_precision"),
+            # ... and over the accepted loops only (ranked likewise), the closing issue's figure.
+            "accepted_loop_recall_at_100_precision": find(run_metrics, "loops.all.recall_at_100_precision"),
         })
         if find(run_metrics, "loops.sequence") is not None:
             headline.update({

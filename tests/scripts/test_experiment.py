@@ -1,13 +1,15 @@
 """experiment.py's reuse rules: an existing dataset must have been rendered with the experiment's
 render overrides (a stale one is an error, never silently used), and a run is reused only when
-its command line had exactly the experiment's slam overrides and vocabulary."""
+its command line had exactly the experiment's slam overrides and vocabulary and it is newer
+than the slam executable."""
 import os
 import sys
+import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
-from experiment import render_mismatches, run_is_current  # noqa: E402
+from experiment import made_by_older_build, render_mismatches, run_is_current  # noqa: E402
 
 DATASET_JSON = {"generator": {"options": {"rig": {"width": 320, "height": 240, "hfov_deg": 66.0},
                                           "render": {"samples_per_pixel": 1, "shadows": True}}}}
@@ -33,6 +35,19 @@ class ReuseTest(unittest.TestCase):
         self.assertFalse(run_is_current(run_json, ["a.b=1"], "/v.vocab"))
         self.assertFalse(run_is_current(run_json, ["a.b=1", "c=2"], None))
         self.assertTrue(run_is_current({"command_line": "loopbench-slam run /d --out /r"}, [], None))
+
+    def test_a_run_made_before_the_slam_binary_was_built_is_stale(self):
+        with tempfile.TemporaryDirectory() as folder:
+            run_json = os.path.join(folder, "run.json")
+            binary = os.path.join(folder, "loopbench-slam")
+            for path in (run_json, binary):
+                with open(path, "w") as f:
+                    f.write("{}")
+            os.utime(run_json, (1000, 1000))
+            os.utime(binary, (2000, 2000))
+            self.assertTrue(made_by_older_build(run_json, binary))
+            os.utime(run_json, (3000, 3000))
+            self.assertFalse(made_by_older_build(run_json, binary))
 
 
 if __name__ == "__main__":
