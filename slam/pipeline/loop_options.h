@@ -23,13 +23,15 @@ struct LoopOptions {
   // Vote (and verify a candidate) every k-th frame. 1: the seed votes at every frame, and the
   // verified loops are what keeps the pose on the old map while a lap is revisited.
   int vote_every_frames = 1;
-  // When the voted keyframe (eq. 9's argmax) fails verification, also verify the eligible keyframe
-  // (enough votes, old enough) whose viewpoint is nearest the current pose: the most votes often
-  // go to a big keyframe seen from far off, while the nearest view is the easiest to match.
-  // false = the seed's rule, the argmax only.
+  // When the voted keyframe (eq. 9's argmax) fails verification or an acceptance test that needs
+  // no earlier loop (the drift bound, the view overlap), also verify the eligible keyframes
+  // (enough votes, old enough) whose viewpoints are nearest the current pose: the most votes
+  // often go to a big keyframe seen from far off, whose loop pose is the least accurate, while
+  // the nearest view is the easiest to match. false = the seed's rule, the argmax only.
   bool verify_nearest_view = true;
-  // ... trying up to this many of them, nearest first, until one verifies.
-  int nearest_views = 1;
+  // ... trying up to this many of them, nearest first, until one passes (office 5 laps, recall of
+  // revisit frames: 57 % with 1, 61 % with 3, 61 % with 5).
+  int nearest_views = 3;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
   double view_distance_m_per_rad = 1.0;
   // An accepted loop is closed only when the frame is at least this many frames after the last

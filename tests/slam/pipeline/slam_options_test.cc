@@ -20,7 +20,7 @@ std::string ErrorOf(const nlohmann::json& config) {
 
 TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   const nlohmann::json config = {
-      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"nearest_views", 3},
+      {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"nearest_views", 4},
                 {"vote", {{"min_age_s", 3.0}}},
                 {"verify", {{"guided_klt", false}}}, {"corner", {{"theta_deg", 20.0}}}}},
       {"closing", {{"method", "pose_graph"}, {"enabled", false}}}};
@@ -28,7 +28,7 @@ TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   EXPECT_EQ(options.loop.vote_every_frames, 2);
   EXPECT_DOUBLE_EQ(options.loop.max_jump_per_m, 0.03);
   EXPECT_DOUBLE_EQ(options.loop.voting.min_age_s, 3.0);
-  EXPECT_EQ(options.loop.nearest_views, 3);
+  EXPECT_EQ(options.loop.nearest_views, 4);
   EXPECT_FALSE(options.loop.verify.guided_klt);
   EXPECT_DOUBLE_EQ(options.loop.corner.theta_deg, 20.0);
   // The verifier's matcher keeps its own default beside a given key (P3P checks its matches).
