@@ -30,8 +30,13 @@ struct VoteOptions {
   // at a corner (office 5 laps: frames 423-430 against 365, 5.8 s apart) gave accepted loops
   // that the ground truth calls false.
   double min_path_m = 2.5;
-  // A candidate needs at least this many votes (landmarks projected into the image).
-  int min_votes = 20;
+  // A candidate needs at least this many votes (landmarks projected into the image). Low, because
+  // a keyframe owns only the landmarks it created, and where texture is poor (office 5 laps,
+  // frames 36-72 of each lap) a keyframe is made at nearly every frame and creates a handful:
+  // at 20 no keyframe there ever became a candidate (recall of revisit frames 61 % -> 70 % at
+  // 8, precision 1.0 both). Verification, which needs 20 inliers among every landmark the
+  // keyframe observed, stays the judge.
+  int min_votes = 8;
   // ... and at least this fraction of its own landmarks in the image (votes / its landmarks):
   // rejects a huge old keyframe grazed by the view's edge.
   double min_vote_fraction = 0.2;
