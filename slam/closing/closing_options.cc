@@ -17,14 +17,19 @@ void ClosingOptions::Check() const {
   if (method != "cycle" && method != "pose_graph" && method != "constrained") {
     fail("method", "\"cycle\", \"pose_graph\" or \"constrained\"");
   }
-  if (ring_start != "since_last_closing" && ring_start != "revisited") {
-    fail("ring_start", "\"since_last_closing\" or \"revisited\"");
+  if (ring_start != "since_last_closing" && ring_start != "revisited" && ring_start != "auto") {
+    fail("ring_start", "\"since_last_closing\", \"revisited\" or \"auto\"");
   }
   if (!(odometry_sigma_m > 0)) fail("odometry_sigma_m", "a distance > 0");
   if (!(odometry_sigma_deg > 0)) fail("odometry_sigma_deg", "an angle > 0");
   if (!(loop_sigma_m > 0)) fail("loop_sigma_m", "a distance > 0");
   if (!(loop_sigma_deg > 0)) fail("loop_sigma_deg", "an angle > 0");
   if (max_iterations < 1) fail("max_iterations", "at least 1");
+}
+
+std::string ClosingOptions::ResolvedRingStart() const {
+  if (ring_start != "auto") return ring_start;
+  return method == "cycle" ? "since_last_closing" : "revisited";
 }
 
 ClosingOptions ReadClosingOptions(const nlohmann::json& object, const std::string& source) {

@@ -18,8 +18,13 @@ struct ClosingOptions {
   // keyframe and the newest keyframe at the previous closing, so that only the drift gathered
   // since then is spread and the map already made consistent stays fixed (closing at every
   // revisit frame otherwise re-warps earlier laps by each loop's centimetres of noise);
-  // "revisited" = seed 000's ring, from the revisited keyframe to now.
-  std::string ring_start = "since_last_closing";
+  // "revisited" = seed 000's ring, from the revisited keyframe to now; "auto" = since_last_closing
+  // for cycle, revisited for pose_graph and constrained, the better of the two for each on the
+  // office 5 laps at 4 spp (closed ATE: cycle 0.025 m against 0.033 m; pose_graph 0.035 m against
+  // 0.136 m, whose near-rigid loop edges pin every short ring to its loop's pose error).
+  std::string ring_start = "auto";
+  // ring_start with "auto" resolved for `method`.
+  std::string ResolvedRingStart() const;
   // Pose graph and constrained: standard deviation of each odometry edge between consecutive
   // ring nodes (m, deg), used as its information matrix while the odometry reports no
   // covariance; equal on every edge, so the error spreads evenly as in the seed. The ratio

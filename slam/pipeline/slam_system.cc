@@ -207,7 +207,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     // The odometry made this frame a keyframe: it is the ring's last node itself.
     const bool current_is_keyframe = result->odometry.is_keyframe;
     // The revisited keyframe anchors the loop's pose; the ring may start later (ClosingOptions::ring_start).
-    const int ring_start = options_.closing.ring_start == "since_last_closing"
+    const int ring_start = options_.closing.ResolvedRingStart() == "since_last_closing"
                                ? std::max(keyframe_index, last_closing_keyframe_)
                                : keyframe_index;
     closing::ClosingResult closed = closing::CloseLoop(&odometry_.mutable_global_map(), ring_start,

@@ -216,5 +216,18 @@ TEST(ClosingOptions, ReadsKnownKeysAndRejectsUnknownOnes) {
   }
 }
 
+TEST(ClosingOptions, AutoRingStartDependsOnTheMethod) {
+  ClosingOptions options;
+  EXPECT_EQ(options.ring_start, "auto");
+  EXPECT_EQ(options.ResolvedRingStart(), "since_last_closing");  // cycle
+  options.method = "pose_graph";
+  EXPECT_EQ(options.ResolvedRingStart(), "revisited");
+  options.method = "constrained";
+  EXPECT_EQ(options.ResolvedRingStart(), "revisited");
+  options.ring_start = "since_last_closing";  // an explicit choice stands
+  EXPECT_EQ(options.ResolvedRingStart(), "since_last_closing");
+  EXPECT_THROW(ReadClosingOptions(nlohmann::json{{"ring_start", "sometimes"}}, "c.json"), InputError);
+}
+
 }  // namespace
 }  // namespace loopbench::closing
