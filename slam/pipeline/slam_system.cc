@@ -95,6 +95,37 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
   return result;
 }
 
+SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left,
+                                                const cv::Mat& right, const geometry::Rigid3d& world_from_cam_vo) const {
+  const double max_jump_m = options_.loop.max_jump_m + options_.loop.max_jump_per_m * path_since_closing_m_;
+  const double max_turn_deg = options_.loop.max_turn_deg + options_.loop.max_turn_per_m_deg * path_since_closing_m_;
+  LoopAttempt a;
+  a.keyframe_index = keyframe_index;
+  const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(keyframe_index)];
+  a.verified = verifier_.Verify(left, keyframe, global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+  a.message = a.verified.message;
+  if (!a.verified.success) return a;
+  if (a.verified.position_jump_m > max_jump_m || a.verified.rotation_jump_deg > max_turn_deg) {
+    a.message = "correction " + std::to_string(a.verified.position_jump_m) + " m, " +
+                std::to_string(a.verified.rotation_jump_deg) + " deg exceeds the drift bound " +
+                std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
+    return a;
+  }
+  if (options_.loop.min_view_overlap > 0) {
+    const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
+    a.view_overlap =
+        loop::EstimateViewOverlap(left, right, rig_, keyframe_from_current, options_.odometry.stereo, loop::ViewOverlapOptions{})
+            .overlap;
+    if (a.view_overlap < options_.loop.min_view_overlap) {
+      a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " +
+                  std::to_string(options_.loop.min_view_overlap);
+      return a;
+    }
+  }
+  a.acceptable = true;
+  return a;
+}
+
 void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
                            SlamFrameResult* result) {
   auto start = std::chrono::steady_clock::now();
@@ -104,52 +135,14 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   if (!vote.success) return;
 
   start = std::chrono::steady_clock::now();
-  const double max_jump_m = options_.loop.max_jump_m + options_.loop.max_jump_per_m * path_since_closing_m_;
-  const double max_turn_deg = options_.loop.max_turn_deg + options_.loop.max_turn_per_m_deg * path_since_closing_m_;
-  // One verification of one keyframe, with the acceptance tests that need no earlier loop: the
-  // drift bound and the view overlap. `message` says which failed.
-  struct Attempt {
-    int keyframe_index = -1;
-    loop::VerifyResult verified;
-    bool acceptable = false;
-    double view_overlap = -1;
-    std::string message;
-  };
-  auto attempt = [&](int keyframe_index) {
-    Attempt a;
-    a.keyframe_index = keyframe_index;
-    const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(keyframe_index)];
-    a.verified = verifier_.Verify(left, keyframe, global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
-    a.message = a.verified.message;
-    if (!a.verified.success) return a;
-    if (a.verified.position_jump_m > max_jump_m || a.verified.rotation_jump_deg > max_turn_deg) {
-      a.message = "correction " + std::to_string(a.verified.position_jump_m) + " m, " +
-                  std::to_string(a.verified.rotation_jump_deg) + " deg exceeds the drift bound " +
-                  std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
-      return a;
-    }
-    if (options_.loop.min_view_overlap > 0) {
-      const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
-      a.view_overlap = loop::EstimateViewOverlap(left, right, rig_, keyframe_from_current, options_.odometry.stereo,
-                                                 loop::ViewOverlapOptions{})
-                           .overlap;
-      if (a.view_overlap < options_.loop.min_view_overlap) {
-        a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " +
-                    std::to_string(options_.loop.min_view_overlap);
-        return a;
-      }
-    }
-    a.acceptable = true;
-    return a;
-  };
-  Attempt chosen = attempt(vote.keyframe_index);
+  LoopAttempt chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo);
   if (!chosen.acceptable && options_.loop.verify_nearest_view) {
     // The voted keyframe failed a test: the nearest views get their chance, and the first that
     // passes every test wins. One that only verifies replaces a voted keyframe that did not even
     // verify, so that the candidate reports how far it got.
     for (int nearest : NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views)) {
       if (nearest == vote.keyframe_index) continue;
-      Attempt next = attempt(nearest);
+      LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo);
       if (next.acceptable || (next.verified.success && !chosen.verified.success)) chosen = std::move(next);
       if (chosen.acceptable) break;
     }

@@ -71,6 +71,17 @@ class SlamSystem {
   int num_closings() const { return num_closings_; }
 
  private:
+  // One verification of one candidate keyframe, with the acceptance tests that need no earlier
+  // loop: the drift bound and the view overlap. `message` says which failed.
+  struct LoopAttempt {
+    int keyframe_index = -1;
+    loop::VerifyResult verified;
+    bool acceptable = false;
+    double view_overlap = -1;  // -1 when not estimated
+    std::string message;
+  };
+  LoopAttempt AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left, const cv::Mat& right,
+                          const geometry::Rigid3d& world_from_cam_vo) const;
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
                  SlamFrameResult* result);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
