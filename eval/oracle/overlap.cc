@@ -1,8 +1,8 @@
 #include "eval/oracle/overlap.h"
 
-#include <cmath>
 #include <string>
 
+#include "slam/geometry/pixel_grid.h"
 #include "slam/io/error.h"
 
 namespace loopbench::eval {
@@ -65,14 +65,7 @@ void OverlapOptions::Check() const {
 
 std::vector<Eigen::Vector2d> OverlapGrid(const geometry::PinholeCamera& camera, const OverlapOptions& options) {
   options.Check();
-  std::vector<Eigen::Vector2d> grid;
-  for (int r = 0; r < options.grid_rows; ++r) {
-    const double y = std::round((r + 0.5) * camera.height_px / options.grid_rows - 0.5);
-    for (int k = 0; k < options.grid_cols; ++k) {
-      grid.emplace_back(std::round((k + 0.5) * camera.width_px / options.grid_cols - 0.5), y);
-    }
-  }
-  return grid;
+  return geometry::RegularPixelGrid(camera, options.grid_cols, options.grid_rows);
 }
 
 double Overlap(const CorrespondenceOracle& oracle, const OracleFrame& i, const OracleFrame& j,

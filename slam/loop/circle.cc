@@ -43,11 +43,7 @@ std::optional<Circle> CircleThrough(const cv::Point2d& p1, const cv::Point2d& p2
 
 std::array<double, 3> SubtendedAnglesRad(const cv::Point2d& centre, const cv::Point2d& x1, const cv::Point2d& x2,
                                          const cv::Point2d& x3) {
-  auto angle = [&](const cv::Point2d& from, const cv::Point2d& to) {
-    const cv::Point2d a = from - centre, b = to - centre;
-    return std::atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
-  };
-  return {angle(x1, x2), angle(x2, x3), angle(x3, x1)};
+  return SubtendedAnglesRad(centre, x1, x2, x3, [](double y, double x) { return std::atan2(y, x); });
 }
 
 bool AnglesAgree(const std::array<double, 3>& angles_a, const std::array<double, 3>& angles_b, double theta_rad) {

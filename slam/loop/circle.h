@@ -24,6 +24,17 @@ std::optional<Circle> CircleThrough(const cv::Point2d& p1, const cv::Point2d& p2
 // (x2, x3), (x3, x1): our reading of seed 000 fig. 4. Signed, so a mirrored triple differs.
 std::array<double, 3> SubtendedAnglesRad(const cv::Point2d& centre, const cv::Point2d& x1, const cv::Point2d& x2,
                                          const cv::Point2d& x3);
+// The same through another arctangent `atan2(y, x)` (e.g. FastAtan2 where the search tests many
+// triples and a small error is covered by a margin).
+template <typename Atan2>
+std::array<double, 3> SubtendedAnglesRad(const cv::Point2d& centre, const cv::Point2d& x1, const cv::Point2d& x2,
+                                         const cv::Point2d& x3, Atan2 atan2) {
+  auto angle = [&](const cv::Point2d& from, const cv::Point2d& to) {
+    const cv::Point2d a = from - centre, b = to - centre;
+    return atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
+  };
+  return {angle(x1, x2), angle(x2, x3), angle(x3, x1)};
+}
 
 // Seed 000 eq. (6): true when |alpha - alpha'|, |beta - beta'| and |gamma - gamma'| (each wrapped
 // to [0, pi]) are all below `theta_rad`.

@@ -1,7 +1,6 @@
 #include "slam/loop/corner_matcher.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -44,15 +43,8 @@ cv::Mat ToGrey(const cv::Mat& image) {
 
 cv::Point2d ToD(const cv::Point2f& p) { return {p.x, p.y}; }
 
-// SubtendedAnglesRad through FastAtan2, whose error (under 2e-6 rad) this margin covers.
+// Margin of the angle pre-test through FastAtan2, whose error stays under 2e-6 rad.
 constexpr double kApproxAngleMarginRad = 1e-5;
-std::array<double, 3> ApproxSubtendedAnglesRad(const cv::Point2d& centre, const cv::Point2d (&x)[3]) {
-  auto angle = [&](const cv::Point2d& from, const cv::Point2d& to) {
-    const cv::Point2d a = from - centre, b = to - centre;
-    return FastAtan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
-  };
-  return {angle(x[0], x[1]), angle(x[1], x[2]), angle(x[2], x[0])};
-}
 
 // The rotation of the triple about the circle centres: mean of the three direction changes.
 double MeanRotationRad(const Circle& a, const Circle& b, const cv::Point2d (&pa)[3], const cv::Point2d (&pb)[3]) {
@@ -457,6 +449,9 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   };
   rebuild_candidates();
   std::vector<int> near;
+  auto radius_ok = [&](const Circle& circle) {
+    return circle.radius_px >= options_.min_radius_px && circle.radius_px <= options_.max_radius_px;
+  };
   // For each match so far, the circle pair that made it and its corner of image 1.
   std::vector<int> match_circle, match_corner;
 
@@ -513,15 +508,13 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       circle_a = CircleThrough(pa[0], pa[1], pa[2]);
       circle_b = CircleThrough(pb[0], pb[1], pb[2]);
       if (!circle_a || !circle_b) continue;
-      auto radius_ok = [&](const Circle& circle) {
-        return circle.radius_px >= options_.min_radius_px && circle.radius_px <= options_.max_radius_px;
-      };
       if (!radius_ok(*circle_a) || !radius_ok(*circle_b)) continue;
       const double scale = circle_b->radius_px / circle_a->radius_px;
       if (scale > options_.max_scale_ratio || scale < 1 / options_.max_scale_ratio) continue;
       // Eq. (6), first with the polynomial arctangent (within 2e-6 rad, hence the margin): the
       // search runs it on most neighbours, and libm's atan2 was a third of the search's time.
-      if (!AnglesAgree(ApproxSubtendedAnglesRad(circle_a->centre_px, pa), ApproxSubtendedAnglesRad(circle_b->centre_px, pb),
+      if (!AnglesAgree(SubtendedAnglesRad(circle_a->centre_px, pa[0], pa[1], pa[2], FastAtan2),
+                       SubtendedAnglesRad(circle_b->centre_px, pb[0], pb[1], pb[2], FastAtan2),
                        theta_rad + kApproxAngleMarginRad) ||
           !AnglesAgree(SubtendedAnglesRad(circle_a->centre_px, pa[0], pa[1], pa[2]),
                        SubtendedAnglesRad(circle_b->centre_px, pb[0], pb[1], pb[2]), theta_rad)) {

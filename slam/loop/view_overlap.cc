@@ -1,8 +1,6 @@
 #include "slam/loop/view_overlap.h"
 
-#include <cmath>
-#include <string>
-
+#include "slam/geometry/pixel_grid.h"
 #include "slam/io/error.h"
 
 namespace loopbench::loop {
@@ -13,39 +11,27 @@ void ViewOverlapOptions::Check() const {
 }
 
 std::vector<cv::Point2f> OverlapGridPixels(const geometry::PinholeCamera& camera, const ViewOverlapOptions& options) {
+  options.Check();
   std::vector<cv::Point2f> pixels;
-  pixels.reserve(static_cast<size_t>(options.grid_cols) * static_cast<size_t>(options.grid_rows));
-  for (int r = 0; r < options.grid_rows; ++r) {
-    const double y = std::round((r + 0.5) * camera.height_px / options.grid_rows - 0.5);
-    for (int c = 0; c < options.grid_cols; ++c) {
-      const double x = std::round((c + 0.5) * camera.width_px / options.grid_cols - 0.5);
-      pixels.emplace_back(static_cast<float>(x), static_cast<float>(y));
-    }
+  for (const Eigen::Vector2d& p : geometry::RegularPixelGrid(camera, options.grid_cols, options.grid_rows)) {
+    pixels.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
   }
   return pixels;
 }
 
-ViewOverlapEstimate EstimateViewOverlap(const cv::Mat& current_left, const cv::Mat& current_right,
-                                        const geometry::StereoRig& rig,
-                                        const geometry::Rigid3d& other_cam_from_current_cam,
-                                        const features::StereoMatchOptions& stereo, const ViewOverlapOptions& options) {
-  options.Check();
-  const geometry::PinholeCamera& camera = rig.camera;
-  const std::vector<cv::Point2f> grid = OverlapGridPixels(camera, options);
-  ViewOverlapEstimate estimate;
-  estimate.grid_points = static_cast<int>(grid.size());
-  if (current_left.empty() || current_right.empty()) return estimate;
+GridDepth EstimateGridDepth(const cv::Mat& current_left, const cv::Mat& current_right, const geometry::StereoRig& rig,
+                            const features::StereoMatchOptions& stereo, const ViewOverlapOptions& options) {
+  GridDepth out;
+  if (current_left.empty() || current_right.empty()) return out;
+  const std::vector<cv::Point2f> grid = OverlapGridPixels(rig.camera, options);
   const std::vector<features::StereoMatch> matches = features::MatchStereo(current_left, current_right, grid, stereo);
-  // eval's border slack: a point up to half a pixel outside the image still lands on its edge pixels.
-  constexpr double kBorderSlackPx = 0.5;
-  const double max_x = camera.width_px - 1 + kBorderSlackPx, max_y = camera.height_px - 1 + kBorderSlackPx;
   // Depth per grid point: the stereo match's, else that of the nearest grid point with one. Stereo
   // finds depth only where there is horizontal texture, and the textured parts of a view are the
   // ones it shares with another view of the same furniture, while the bare walls around them are
   // not: the overlap over the matched points alone came out at 0.4-0.55 where eval measures
   // 0.13-0.3. Bare walls are planes between their textured borders, so a neighbour's depth
   // stands in for the missing one.
-  const int cols = options.grid_cols, rows = options.grid_rows;
+  const int cols = options.grid_cols;
   std::vector<double> depth_m(grid.size(), 0.0);
   std::vector<int> known;
   for (size_t k = 0; k < matches.size(); ++k) {
@@ -53,33 +39,55 @@ ViewOverlapEstimate EstimateViewOverlap(const cv::Mat& current_left, const cv::M
     depth_m[k] = rig.DepthM(matches[k].disparity_px);
     known.push_back(static_cast<int>(k));
   }
-  estimate.with_depth = static_cast<int>(known.size());
-  if (known.empty()) return estimate;
+  out.with_depth = static_cast<int>(known.size());
+  if (known.empty()) return out;
+  out.points_in_cam.reserve(grid.size());
   for (size_t k = 0; k < grid.size(); ++k) {
-    if (depth_m[k] > 0) continue;
-    const int r = static_cast<int>(k) / cols, c = static_cast<int>(k) % cols;
-    int best = -1, best_distance_sq = 0;
-    for (const int q : known) {
-      const int dr = q / cols - r, dc = q % cols - c;
-      const int distance_sq = dr * dr + dc * dc;
-      if (best < 0 || distance_sq < best_distance_sq) {
-        best = q;
-        best_distance_sq = distance_sq;
+    if (!(depth_m[k] > 0)) {
+      const int r = static_cast<int>(k) / cols, c = static_cast<int>(k) % cols;
+      int best = known.front(), best_distance_sq = -1;
+      for (const int q : known) {
+        const int dr = q / cols - r, dc = q % cols - c;
+        const int distance_sq = dr * dr + dc * dc;
+        if (best_distance_sq < 0 || distance_sq < best_distance_sq) {
+          best = q;
+          best_distance_sq = distance_sq;
+        }
       }
+      depth_m[k] = depth_m[static_cast<size_t>(best)];
     }
-    depth_m[k] = depth_m[static_cast<size_t>(best)];
+    out.points_in_cam.push_back(rig.camera.Backproject(Eigen::Vector2d(grid[k].x, grid[k].y), depth_m[k]));
   }
-  (void)rows;
-  for (size_t k = 0; k < grid.size(); ++k) {
-    const Eigen::Vector3d point_in_current = camera.Backproject(Eigen::Vector2d(grid[k].x, grid[k].y), depth_m[k]);
+  return out;
+}
+
+ViewOverlapEstimate OverlapFromGridDepth(const GridDepth& grid_depth, const geometry::PinholeCamera& camera,
+                                         const geometry::Rigid3d& other_cam_from_current_cam,
+                                         const ViewOverlapOptions& options) {
+  ViewOverlapEstimate estimate;
+  estimate.grid_points = options.grid_cols * options.grid_rows;
+  estimate.with_depth = grid_depth.with_depth;
+  // Inside means on the image's area out to the outer edges of its border pixels, half a pixel
+  // beyond eval's [0, w - 1] x [0, h - 1]: a small part of the estimate's upward bias.
+  constexpr double kHalfPixel = 0.5;
+  const double max_x = camera.width_px - 1 + kHalfPixel, max_y = camera.height_px - 1 + kHalfPixel;
+  for (const Eigen::Vector3d& point_in_current : grid_depth.points_in_cam) {
     const std::optional<Eigen::Vector2d> pixel = camera.Project(other_cam_from_current_cam * point_in_current);
-    if (!pixel) continue;
-    if (pixel->x() >= -kBorderSlackPx && pixel->y() >= -kBorderSlackPx && pixel->x() <= max_x && pixel->y() <= max_y) {
+    if (pixel && pixel->x() >= -kHalfPixel && pixel->y() >= -kHalfPixel && pixel->x() <= max_x && pixel->y() <= max_y) {
       ++estimate.in_view;
     }
   }
-  estimate.overlap = static_cast<double>(estimate.in_view) / estimate.grid_points;
+  if (estimate.grid_points > 0) estimate.overlap = static_cast<double>(estimate.in_view) / estimate.grid_points;
   return estimate;
+}
+
+ViewOverlapEstimate EstimateViewOverlap(const cv::Mat& current_left, const cv::Mat& current_right,
+                                        const geometry::StereoRig& rig,
+                                        const geometry::Rigid3d& other_cam_from_current_cam,
+                                        const features::StereoMatchOptions& stereo, const ViewOverlapOptions& options) {
+  options.Check();
+  return OverlapFromGridDepth(EstimateGridDepth(current_left, current_right, rig, stereo, options), rig.camera,
+                              other_cam_from_current_cam, options);
 }
 
 }  // namespace loopbench::loop

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "slam/features/stereo_matcher.h"
 #include "slam/geometry/rigid3.h"
@@ -26,22 +27,38 @@ struct ViewOverlapOptions {
   void Check() const;
 };
 
+// The current frame's side of the estimate, which does not depend on the other view: computed
+// once per frame however many keyframes are then tested against it.
+struct GridDepth {
+  std::vector<Eigen::Vector3d> points_in_cam;  // every grid point, at its own or a neighbour's depth
+  int with_depth = 0;                          // grid points the stereo matcher found a disparity for
+};
+
 struct ViewOverlapEstimate {
   int grid_points = 0;      // grid_cols x grid_rows
   int with_depth = 0;       // grid points the stereo matcher found a disparity for
-  int in_view = 0;          // of them, in front of the other camera and inside its image
-  // in_view / with_depth (0 without depth anywhere): the overlap over the grid points whose depth
-  // is known, as eval's is over the pixels with finite depth. Without an occlusion test (the
-  // keyframe's depth is not kept), so an upper bound where the other view is occluded.
+  int in_view = 0;          // grid points in front of the other camera and inside its image
+  // in_view / grid_points (0 without depth anywhere). Without an occlusion test (the keyframe's
+  // depth is not kept), so an upper bound where the other view is occluded.
   double overlap = 0;
 };
 
-// The grid's pixel centres: column k at round((k + 0.5) * width / cols - 0.5), rows alike (eval's grid).
+// The grid's pixel centres (geometry::RegularPixelGrid: eval's grid).
 std::vector<cv::Point2f> OverlapGridPixels(const geometry::PinholeCamera& camera, const ViewOverlapOptions& options);
 
-// Overlap(current, other): the grid of the current left image is matched into the current right
-// image (`stereo`, the odometry's 1-D KLT by default), back-projected and moved into the other
-// camera by `other_cam_from_current_cam`.
+// The grid of the current left image matched into the current right image (`stereo`, the
+// odometry's 1-D KLT by default) and back-projected; grid points without a match take the depth of
+// the nearest grid point with one. Empty points_in_cam when no grid point has depth.
+GridDepth EstimateGridDepth(const cv::Mat& current_left, const cv::Mat& current_right, const geometry::StereoRig& rig,
+                            const features::StereoMatchOptions& stereo, const ViewOverlapOptions& options);
+
+// Overlap(current, other) from the current frame's grid depth, moved into the other camera by
+// `other_cam_from_current_cam`.
+ViewOverlapEstimate OverlapFromGridDepth(const GridDepth& grid_depth, const geometry::PinholeCamera& camera,
+                                         const geometry::Rigid3d& other_cam_from_current_cam,
+                                         const ViewOverlapOptions& options);
+
+// Both steps for one pair of views.
 ViewOverlapEstimate EstimateViewOverlap(const cv::Mat& current_left, const cv::Mat& current_right,
                                         const geometry::StereoRig& rig,
                                         const geometry::Rigid3d& other_cam_from_current_cam,

@@ -38,7 +38,9 @@ struct Keyframe {
   std::int64_t timestamp_ns = 0;
   geometry::Rigid3d world_from_cam;
   cv::Mat left;                          // the left image (8-bit grey), for loop detection
-  std::vector<std::int64_t> landmark_ids;  // landmarks it created, parallel to corners_px
+  // Every landmark it observed: those tracked into it and those it created (which it owns, see
+  // Landmark::keyframe_index), parallel to corners_px.
+  std::vector<std::int64_t> landmark_ids;
   std::vector<cv::Point2f> corners_px;
 };
 

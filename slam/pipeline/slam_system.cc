@@ -6,7 +6,6 @@
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
-#include "slam/loop/view_overlap.h"
 
 namespace loopbench::pipeline {
 namespace {
@@ -96,7 +95,8 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
 }
 
 SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left,
-                                                const cv::Mat& right, const geometry::Rigid3d& world_from_cam_vo) const {
+                                                const cv::Mat& right, const geometry::Rigid3d& world_from_cam_vo,
+                                                std::optional<loop::GridDepth>* grid_depth) const {
   const double max_jump_m = options_.loop.max_jump_m + options_.loop.max_jump_per_m * path_since_closing_m_;
   const double max_turn_deg = options_.loop.max_turn_deg + options_.loop.max_turn_per_m_deg * path_since_closing_m_;
   LoopAttempt a;
@@ -113,9 +113,9 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
   }
   if (options_.loop.min_view_overlap > 0) {
     const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
-    a.view_overlap =
-        loop::EstimateViewOverlap(left, right, rig_, keyframe_from_current, options_.odometry.stereo, loop::ViewOverlapOptions{})
-            .overlap;
+    const loop::ViewOverlapOptions overlap_options;
+    if (!*grid_depth) *grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, overlap_options);
+    a.view_overlap = loop::OverlapFromGridDepth(**grid_depth, rig_.camera, keyframe_from_current, overlap_options).overlap;
     if (a.view_overlap < options_.loop.min_view_overlap) {
       a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " +
                   std::to_string(options_.loop.min_view_overlap);
@@ -135,14 +135,15 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   if (!vote.success) return;
 
   start = std::chrono::steady_clock::now();
-  LoopAttempt chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo);
+  std::optional<loop::GridDepth> grid_depth;
+  LoopAttempt chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo, &grid_depth);
   if (!chosen.acceptable && options_.loop.verify_nearest_view) {
     // The voted keyframe failed a test: the nearest views get their chance, and the first that
     // passes every test wins. One that only verifies replaces a voted keyframe that did not even
     // verify, so that the candidate reports how far it got.
     for (int nearest : NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views)) {
       if (nearest == vote.keyframe_index) continue;
-      LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo);
+      LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo, &grid_depth);
       if (next.acceptable || (next.verified.success && !chosen.verified.success)) chosen = std::move(next);
       if (chosen.acceptable) break;
     }

@@ -18,6 +18,7 @@
 #include "slam/loop/keyframe_voting.h"
 #include "slam/loop/localizer.h"
 #include "slam/loop/loop_verifier.h"
+#include "slam/loop/view_overlap.h"
 #include "slam/odometry/stereo_odometry.h"
 #include "slam/pipeline/appearance_pass.h"
 #include "slam/pipeline/loop_candidate.h"
@@ -80,8 +81,10 @@ class SlamSystem {
     double view_overlap = -1;  // -1 when not estimated
     std::string message;
   };
+  // `grid_depth`: the current frame's side of the view-overlap estimate, computed at the first
+  // attempt that needs it and reused by the others (it does not depend on the keyframe).
   LoopAttempt AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left, const cv::Mat& right,
-                          const geometry::Rigid3d& world_from_cam_vo) const;
+                          const geometry::Rigid3d& world_from_cam_vo, std::optional<loop::GridDepth>* grid_depth) const;
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
                  SlamFrameResult* result);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
