@@ -39,7 +39,13 @@ struct LoopGeometryOptions {
   // refined rotation that agrees with the essential matrix's.
   int min_aligned_inliers = 12;
   double max_rms_m = 0.1;
-  double max_rotation_disagreement_deg = 5.0;
+  // The essential matrix's rotation is the less reliable of the two: revisits 0.1-0.3 m apart
+  // at 2-4 m depth are a short baseline, where the 5-point solution blurs R with t. At 5 deg,
+  // 41 of the 238 true office_320 candidates failed here although their 3-D alignment was good
+  // (median error 1.3 deg, 8 cm against ground truth); at 10 deg the office recall of accepted
+  // loops rises 0.43 -> 0.49 and lobby's 0.16 -> 0.19, while the two badly aligned twin_corridors
+  // pairs this test exists for (17 deg apart, 14-18 deg off ground truth) are still rejected.
+  double max_rotation_disagreement_deg = 10.0;
   // Features per image for the geometry (0 = all).
   BowFeatureOptions features = {1000, 0.03};
   // How the right image is matched for depth (seed 000's 1-D KLT by default).

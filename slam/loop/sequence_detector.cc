@@ -164,6 +164,11 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.accepted = g.success;
     c.inliers = g.aligned_inliers;
     c.query_from_match = g.query_from_match;
+    c.message = g.message;
+    c.matches = g.matches;
+    c.essential_inliers = g.essential_inliers;
+    c.rms_m = g.rms_m;
+    c.rotation_disagreement_deg = g.rotation_disagreement_deg;
   }
   // Look-alikes are judged once the geometry is known: only a sequence with a verified pair
   // can claim the query frames (the strongest appearance match may be a shifted streak on a
@@ -177,6 +182,32 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.accepted = false;
   }
   return result;
+}
+
+nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const AppearanceCandidate& c : result.candidates) {
+    candidates.push_back({{"query_frame", c.query_frame},
+                          {"match_frame", c.match_frame},
+                          {"sequence", c.sequence},
+                          {"p_value", c.p_value},
+                          {"significant", c.significant},
+                          {"look_alike", c.look_alike},
+                          {"verified", c.verified},
+                          {"accepted", c.accepted},
+                          {"matches", c.matches},
+                          {"essential_inliers", c.essential_inliers},
+                          {"aligned_inliers", c.inliers},
+                          {"rms_m", c.rms_m},
+                          {"rotation_disagreement_deg", c.rotation_disagreement_deg},
+                          {"query_from_match",
+                           {c.query_from_match.translation.x(), c.query_from_match.translation.y(),
+                            c.query_from_match.translation.z(), c.query_from_match.rotation.x(),
+                            c.query_from_match.rotation.y(), c.query_from_match.rotation.z(),
+                            c.query_from_match.rotation.w()}},
+                          {"message", c.message}});
+  }
+  return {{"candidates", candidates}};
 }
 
 nlohmann::json LoopsJson(const SequenceDetectorResult& result, const std::string& detector_name) {

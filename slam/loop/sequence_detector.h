@@ -66,6 +66,13 @@ struct AppearanceCandidate {
   bool accepted = false;
   int inliers = 0;
   geometry::Rigid3d query_from_match;
+  // The loop geometry's verdict ("ok", or the test it failed; empty when it did not run) and
+  // its counts, for diagnosis (appearance_candidates.json).
+  std::string message;
+  int matches = 0;
+  int essential_inliers = 0;
+  double rms_m = 0;
+  double rotation_disagreement_deg = 0;
 };
 
 struct SequenceDetectorResult {
@@ -94,6 +101,10 @@ std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const s
 // The whole detector on a dataset; `frames` empty = every frame_step-th frame.
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
                                              const SequenceDetectorOptions& options, std::vector<int> frames = {});
+
+// Every candidate with its sequence, p-value and the geometry's verdict and counts (what loops.json,
+// whose schema eval fixes, has no room for): {"candidates": [...]}.
+nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result);
 
 // {"schema": "loopbench.loops/1", "candidates": [...]} of eval/README.md.
 nlohmann::json LoopsJson(const SequenceDetectorResult& result, const std::string& detector_name);

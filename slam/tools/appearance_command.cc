@@ -1,6 +1,7 @@
 // `loopbench-slam appearance DATASET --vocab FILE --out DIR`: the appearance loop detector of
 // seed 001 over every k-th frame; writes DIR/similarity.png, DIR/similarity_clean.png,
 // DIR/loops.json (eval/README.md), DIR/sequences.json (sequences, p-values, the null fit),
+// DIR/appearance_candidates.json (each candidate with the loop geometry's verdict and counts),
 // DIR/config.json (effective options) and DIR/run.json.
 #include <chrono>
 #include <cstdio>
@@ -48,6 +49,7 @@ int Run(const AppearanceArgs& args) {
   const loop::SequenceDetectorResult result = loop::DetectAppearanceLoops(dataset, vocabulary, options);
   loop::WriteSimilarityPng(result.similarity, out / "similarity.png");
   loop::WriteSimilarityPng(result.cleaned, out / "similarity_clean.png");
+  io::WriteJsonFileAtomic(out / "appearance_candidates.json", loop::CandidateDiagnosticsJson(result));
   io::WriteJsonFileAtomic(out / "loops.json", loop::LoopsJson(result, options.detector_name));
   nlohmann::json sequences = nlohmann::json::array();
   int accepted = 0;
