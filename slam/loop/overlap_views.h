@@ -1,7 +1,7 @@
 // The keyframes whose views overlap the current one most, by the overlap eval uses for its
 // ground-truth loops (slam/loop/view_overlap.h) predicted from the current pose estimate: the
 // fallback candidates of loop verification when the voted keyframe fails (pipeline
-// LoopOptions::nearest_views_by "overlap").
+// LoopOptions::overlap_views).
 #pragma once
 
 #include <cstdint>

@@ -20,6 +20,8 @@ void SequenceDetectorOptions::Check() const {
   if (idf != "vocabulary" && idf != "sequence") fail("idf", "expected \"vocabulary\" or \"sequence\"");
   if (diagonal_band < 0) fail("diagonal_band", "expected an integer >= 0");
   if (verify_step < 1) fail("verify_step", "expected an integer >= 1");
+  if (min_verified_pairs < 1) fail("min_verified_pairs", "expected an integer >= 1");
+  if (!(min_verified_fraction >= 0 && min_verified_fraction <= 1)) fail("min_verified_fraction", "expected a fraction in [0, 1]");
   if (!(look_alike_ratio >= 0 && look_alike_ratio <= 1)) fail("look_alike_ratio", "expected a ratio in [0, 1]");
   if (!(look_alike_overlap > 0 && look_alike_overlap <= 1)) fail("look_alike_overlap", "expected a fraction in (0, 1]");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
@@ -39,6 +41,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("idf", &o.idf);
   fields.Read("diagonal_band", &o.diagonal_band);
   fields.Read("verify_step", &o.verify_step);
+  fields.Read("min_verified_pairs", &o.min_verified_pairs);
+  fields.Read("min_verified_fraction", &o.min_verified_fraction);
   fields.Read("look_alike_ratio", &o.look_alike_ratio);
   fields.Read("look_alike_overlap", &o.look_alike_overlap);
   fields.Read("detector_name", &o.detector_name);
@@ -57,6 +61,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"idf", o.idf},
           {"diagonal_band", o.diagonal_band},
           {"verify_step", o.verify_step},
+          {"min_verified_pairs", o.min_verified_pairs},
+          {"min_verified_fraction", o.min_verified_fraction},
           {"look_alike_ratio", o.look_alike_ratio},
           {"look_alike_overlap", o.look_alike_overlap},
           {"detector_name", o.detector_name},
@@ -175,6 +181,15 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   // repetitive texture that no geometry confirms).
   std::vector<int> verified_pairs(result.sequences.size(), 0);
   for (const AppearanceCandidate& c : result.candidates) verified_pairs[static_cast<size_t>(c.sequence)] += c.verified;
+  std::vector<int> tried_pairs(result.sequences.size(), 0);
+  for (const AppearanceCandidate& c : result.candidates) tried_pairs[static_cast<size_t>(c.sequence)] += !c.message.empty();
+  for (AppearanceCandidate& c : result.candidates) {
+    const size_t s = static_cast<size_t>(c.sequence);
+    if (verified_pairs[s] < options.min_verified_pairs ||
+        verified_pairs[s] < options.min_verified_fraction * static_cast<double>(tried_pairs[s])) {
+      c.accepted = false;
+    }
+  }
   result.look_alike = FindLookAlikes(result.sequences, result.p_values, verified_pairs, options);
   for (AppearanceCandidate& c : result.candidates) {
     if (!result.look_alike[static_cast<size_t>(c.sequence)]) continue;

@@ -39,6 +39,13 @@ struct SequenceDetectorOptions {
   // about equally. 0 = off.
   double look_alike_ratio = 0.8;
   double look_alike_overlap = 0.5;
+  // A significant sequence's verified pairs are accepted only when at least min_verified_pairs
+  // of its pairs verified, and at least min_verified_fraction of those tried (1 and 0 = any). A
+  // true revisit verifies along most of its length (office_320: 22 to 48 pairs, 65-85 % of each
+  // sequence); twin_corridors' look-alike sequences, which share some identical parts, verify
+  // here and there: 1 of 32 pairs (p = 4e-7, 320x240 at 10 Hz) and 4 of 31 (p = 3e-5, at 2 Hz).
+  int min_verified_pairs = 3;
+  double min_verified_fraction = 0.25;
   // Detector name in loops.json.
   std::string detector_name = "sequence";
   BowFeatureOptions features;

@@ -18,11 +18,13 @@ namespace loopbench::loop {
 struct SignificanceOptions {
   // Shuffled copies of M; 100 maxima fit the Gumbel's two parameters to a few percent.
   int num_shuffles = 100;
-  // Accept a sequence when P(eta_random >= eta) is below this. The seed uses 0.5 %; with
-  // match_offset 0.1 the Gumbel tail is steep and twin_corridors_320 has one look-alike sequence
-  // (3 false pairs) with p between 1e-8 and 1e-4, while every true sequence of office_320 has
-  // p < 1e-8 (scripts/sweeps/sequence_pvalue.json): 1e-8 accepts no false loop there.
-  double max_p_value = 1e-8;
+  // Accept a sequence when P(eta_random >= eta) is below this: 0.5 %, the seed's bound. A
+  // bound of 1e-8 was needed while a single verified pair accepted a sequence (twin_corridors_320
+  // has a look-alike sequence at p = 4e-7 with one verified pair of 32); with
+  // SequenceDetectorOptions::min_verified_pairs 3 the seed's bound accepts no false loop there,
+  // and office_320's recall of accepted loops rises from 0.49 (1e-8) to 0.55, lobby's from 0.20
+  // to 0.21.
+  double max_p_value = 5e-3;
   // Seeds the permutations through counter-based hashing of (seed, shuffle, position).
   std::uint64_t seed = 1;
   // Off: every sequence of FindSequences is accepted (for the ablation).

@@ -21,6 +21,7 @@ std::string RejectionMessage(const loop::AppearanceCandidate& candidate) {
   }
   if (!candidate.verified) return "loop geometry failed (5-point + stereo alignment)";
   if (candidate.look_alike) return "look-alike of a stronger verified sequence with the same query frames";
+  if (!candidate.accepted) return "too few pairs of its sequence verified (min_verified_pairs, min_verified_fraction)";
   return "";
 }
 

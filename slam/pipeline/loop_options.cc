@@ -17,10 +17,8 @@ void LoopOptions::Check() const {
   if (vote_every_frames < 1) fail("vote_every_frames", "at least 1");
   if (!(view_distance_m_per_rad >= 0)) fail("view_distance_m_per_rad", "a length per radian >= 0");
   if (nearest_views < 1 || nearest_views > 20) fail("nearest_views", "a keyframe count in [1, 20]");
-  if (!(nearest_views_separation_s >= 0)) fail("nearest_views_separation_s", "a time >= 0");
-  if (nearest_views_by != "overlap" && nearest_views_by != "viewpoint") {
-    fail("nearest_views_by", "\"overlap\" or \"viewpoint\", got \"" + nearest_views_by + "\"");
-  }
+  if (overlap_views < 0 || overlap_views > 50) fail("overlap_views", "a keyframe count in [0, 50]");
+  if (!(overlap_views_separation_s >= 0)) fail("overlap_views_separation_s", "a time >= 0");
   if (min_frames_between_closings < 1) fail("min_frames_between_closings", "at least 1");
   if (!(max_jump_m >= 0)) fail("max_jump_m", "a distance >= 0");
   if (!(min_view_overlap >= 0 && min_view_overlap <= 1)) fail("min_view_overlap", "a fraction in [0, 1]");
@@ -59,8 +57,8 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("vote_every_frames", &options.vote_every_frames);
   fields.Read("verify_nearest_view", &options.verify_nearest_view);
   fields.Read("nearest_views", &options.nearest_views);
-  fields.Read("nearest_views_by", &options.nearest_views_by);
-  fields.Read("nearest_views_separation_s", &options.nearest_views_separation_s);
+  fields.Read("overlap_views", &options.overlap_views);
+  fields.Read("overlap_views_separation_s", &options.overlap_views_separation_s);
   fields.Read("view_distance_m_per_rad", &options.view_distance_m_per_rad);
   fields.Read("min_frames_between_closings", &options.min_frames_between_closings);
   fields.Read("max_jump_m", &options.max_jump_m);
@@ -94,8 +92,8 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"vote_every_frames", o.vote_every_frames},
           {"verify_nearest_view", o.verify_nearest_view},
           {"nearest_views", o.nearest_views},
-          {"nearest_views_by", o.nearest_views_by},
-          {"nearest_views_separation_s", o.nearest_views_separation_s},
+          {"overlap_views", o.overlap_views},
+          {"overlap_views_separation_s", o.overlap_views_separation_s},
           {"view_distance_m_per_rad", o.view_distance_m_per_rad},
           {"min_frames_between_closings", o.min_frames_between_closings},
           {"max_jump_m", o.max_jump_m},

@@ -25,28 +25,24 @@ struct LoopOptions {
   int vote_every_frames = 1;
   // When the voted keyframe (eq. 9's argmax) fails verification or an acceptance test that needs
   // no earlier loop (the drift bound, the view overlap), also verify the keyframes whose views
-  // are nearest the current one (nearest_views_by): the most votes often go to a big keyframe
+  // are nearest the current one (nearest_views, overlap_views): the most votes often go to a big keyframe
   // seen from far off, whose loop pose is the least accurate, while the nearest view is the
   // easiest to match. false = the seed's rule, the argmax only.
   bool verify_nearest_view = true;
-  // ... trying up to this many of them, nearest first, until one passes. Office 5 laps at 4 spp,
-  // recall of revisit frames at precision 1.0: by "viewpoint", 57 % with 1, 70 % with 3; by
-  // "overlap" with 0.5 s separation, 79.5 % with 5, 81.5 % with 8, 81.9 % with 12 (slam 47 s and
-  // 68 s for the 1394 frames).
-  int nearest_views = 8;
-  // Which keyframes are the nearest views:
-  //  "overlap": the keyframes old enough to be candidates (any votes) with the largest view
-  //    overlap with the current frame predicted from the odometry's pose (the current frame's
-  //    grid depth moved into each keyframe, slam/loop/view_overlap.h), at least
-  //    min_view_overlap. The voted keyframe owns the most landmarks in the view, which is often
-  //    the far, early keyframe that sees the same wall from its other end: on the office run the
-  //    missed revisit frames had such a candidate at overlaps of 0.1-0.4 while another keyframe
-  //    overlapped 0.6-1.0.
-  //  "viewpoint": the eligible keyframes (enough votes) nearest in position + rotation.
-  std::string nearest_views_by = "overlap";
-  // "overlap" only: a keyframe less than this far in time from one already chosen is skipped
-  // (s; 0 = none): its view is nearly the same, so it would fail for the same reason.
-  double nearest_views_separation_s = 0.5;
+  // ... trying up to this many of them, nearest first (position + rotation), until one passes
+  // (office 5 laps, recall of revisit frames: 57 % with 1, 70 % with 3) ...
+  int nearest_views = 3;
+  // ... then up to this many keyframes old enough to be candidates (any votes) with the largest
+  // view overlap with the current frame predicted from the odometry's pose (the current frame's
+  // grid depth moved into each keyframe, slam/loop/view_overlap.h), at least min_view_overlap
+  // (0 = none). The voted keyframe owns the most landmarks in the view, which is often the far,
+  // early keyframe that sees the same wall from its other end, and the nearest viewpoints can
+  // all be from one pass: on the office run the missed revisit frames had candidates at
+  // overlaps of 0.1-0.4 while other keyframes overlapped 0.6-1.0.
+  int overlap_views = 8;
+  // A keyframe less than this far in time from one already chosen by overlap is skipped (s;
+  // 0 = none): its view is nearly the same, so it would fail for the same reason.
+  double overlap_views_separation_s = 0.5;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
   double view_distance_m_per_rad = 1.0;
   // An accepted loop is closed only when the frame is at least this many frames after the last

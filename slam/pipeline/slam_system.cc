@@ -142,18 +142,18 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     // The voted keyframe failed a test: the nearest views get their chance, and the first that
     // passes every test wins. One that only verifies replaces a voted keyframe that did not even
     // verify, so that the candidate reports how far it got.
-    std::vector<int> views;
-    if (options_.loop.nearest_views_by == "overlap") {
+    std::vector<int> views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
+    if (options_.loop.overlap_views > 0) {
       if (!grid_depth) grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, {});
       loop::OverlapViewsOptions overlap_views;
-      overlap_views.count = options_.loop.nearest_views;
+      overlap_views.count = options_.loop.overlap_views;
       overlap_views.min_overlap = options_.loop.min_view_overlap;
       overlap_views.min_landmarks = options_.loop.verify.min_inliers;
-      overlap_views.min_separation_ns = static_cast<std::int64_t>(options_.loop.nearest_views_separation_s * 1e9);
-      views = loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate, *grid_depth, rig_.camera,
-                                            world_from_cam_vo, overlap_views);
-    } else {
-      views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
+      overlap_views.min_separation_ns = static_cast<std::int64_t>(options_.loop.overlap_views_separation_s * 1e9);
+      for (int k : loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate, *grid_depth,
+                                                 rig_.camera, world_from_cam_vo, overlap_views)) {
+        if (std::find(views.begin(), views.end(), k) == views.end()) views.push_back(k);
+      }
     }
     for (int nearest : views) {
       if (nearest == vote.keyframe_index) continue;

@@ -56,12 +56,14 @@ int Run(const AppearanceArgs& args) {
   for (size_t s = 0; s < result.sequences.size(); ++s) {
     const auto& seq = result.sequences[s];
     int verified = 0;
+    bool any_accepted = false;
     for (const auto& c : result.candidates) {
-      if (c.sequence == static_cast<int>(s) && c.verified) ++verified;
+      if (c.sequence != static_cast<int>(s)) continue;
+      verified += c.verified;
+      any_accepted = any_accepted || c.accepted;
     }
-    const bool significant = options.significance.Accepts(result.p_values[s]);
     const bool look_alike = result.look_alike[s];
-    accepted += significant && verified > 0 && !look_alike;
+    accepted += any_accepted;
     sequences.push_back({{"eta", seq.eta},
                          {"p_value", result.p_values[s]},
                          {"look_alike", look_alike},

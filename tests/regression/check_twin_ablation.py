@@ -2,16 +2,24 @@
 (tests/regression/twin_ablation.sh): the defaults accept no false loop, and switching off each
 guard that really matters there accepts false loops.
 
-Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false):
-  defaults 78 / 0, no_look_alike 82 / 4, no_common_mode 83 / 0, no_significance 82 / 4,
-  neither (common mode and significance off) 97 / 11.
-So asserted: defaults accept none; no_look_alike, no_significance and neither accept at least one
-false loop; neither accepts more than no_significance (common-mode removal cuts the false loops
-when the significance test does not guard). The look-alike sequence that no_look_alike accepts has
-p = 2.4e-9, below the 1e-8 bound, so the significance test alone does not stop it. Not asserted:
-no_common_mode alone accepts none, because the shuffle null then carries the common mode too
-(Gumbel location ~30 instead of ~0.85) and rejects every sequence but the true lap; the
-significance test masks the missing removal. Printed, not asserted.
+The guards overlap, so each is removed from a configuration that needs it:
+- defaults: significance bound 0.5 % (the seed's), a sequence's pairs accepted only when at
+  least 3 and 25 % of them verify (min_verified_pairs, min_verified_fraction);
+- no_verified_fraction: the defaults without that rule;
+- seed_guards: the seed's guards alone (no verified-fraction rule), at the 1e-8 bound they need
+  then; no_look_alike, no_common_mode, no_significance and neither remove one more from it.
+Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 86 / 0,
+no_verified_fraction 90 / 4 (a look-alike sequence at p = 3e-5 with 4 of its 31 pairs
+verified), seed_guards 86 / 0, no_look_alike 90 / 4, no_common_mode 89 / 0, no_significance
+90 / 4, neither 105 / 13.
+So asserted: defaults and seed_guards accept none; no_verified_fraction, no_look_alike,
+no_significance and neither accept at least one false loop; neither accepts more than
+no_significance (common-mode removal cuts the false loops when the significance test does not
+guard). The look-alike sequence that no_look_alike accepts has p = 2.4e-9, below the 1e-8
+bound, so the significance test alone does not stop it. Not asserted: no_common_mode alone
+accepts none, because the shuffle null then carries the common mode too (Gumbel location ~30
+instead of ~0.85) and rejects every sequence but the true lap; the significance test masks the
+missing removal. Printed, not asserted.
 Exit 1 with one line per failed check."""
 import argparse
 import os
@@ -20,7 +28,8 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 from loopbench_scripts.json_fields import read_json as load  # noqa: E402
 
-VARIANTS = ("defaults", "no_look_alike", "no_common_mode", "no_significance", "neither")
+VARIANTS = ("defaults", "seed_guards", "no_verified_fraction", "no_look_alike", "no_common_mode", "no_significance",
+            "neither")
 
 
 def main():
@@ -34,9 +43,10 @@ def main():
         print("%-16s accepted %3d, true %3d, false %3d, recall %.3f"
               % (variant, loops["detections"], loops["true_positives"], false_loops[variant], loops["recall"] or 0))
     failures = []
-    if false_loops["defaults"] != 0:
-        failures.append("defaults accept %d false loops (must be 0)" % false_loops["defaults"])
-    for variant in ("no_look_alike", "no_significance", "neither"):
+    for variant in ("defaults", "seed_guards"):
+        if false_loops[variant] != 0:
+            failures.append("%s accept %d false loops (must be 0)" % (variant, false_loops[variant]))
+    for variant in ("no_verified_fraction", "no_look_alike", "no_significance", "neither"):
         if false_loops[variant] < 1:
             failures.append("%s accepts no false loop (the step it removes would be unneeded here)" % variant)
     if not false_loops["neither"] > false_loops["no_significance"]:

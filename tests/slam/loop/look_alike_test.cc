@@ -55,5 +55,20 @@ TEST(LookAlike, OnlySignificantSequencesAndRatioZeroIsOff) {
   EXPECT_THROW(off.Check(), loopbench::InputError);
 }
 
+TEST(SequenceDetectorOptions, VerifiedPairBoundsAreChecked) {
+  SequenceDetectorOptions options;
+  options.min_verified_fraction = 1.2;
+  EXPECT_THROW(options.Check(), loopbench::InputError);
+  options.min_verified_fraction = 0.25;
+  options.min_verified_pairs = 0;
+  EXPECT_THROW(options.Check(), loopbench::InputError);
+  options.min_verified_pairs = 3;
+  EXPECT_NO_THROW(options.Check());
+  // Both read back from the effective config.
+  const SequenceDetectorOptions again = ReadSequenceDetectorOptions(ToJson(options), "config.json");
+  EXPECT_EQ(again.min_verified_pairs, 3);
+  EXPECT_EQ(again.min_verified_fraction, 0.25);
+}
+
 }  // namespace
 }  // namespace loopbench::loop
