@@ -25,9 +25,9 @@ struct LoopOptions {
   int vote_every_frames = 1;
   // When the voted keyframe (eq. 9's argmax) fails verification or an acceptance test that needs
   // no earlier loop (the drift bound, the view overlap), also verify the keyframes whose views
-  // are nearest the current one (nearest_views, overlap_views): the most votes often go to a big keyframe
-  // seen from far off, whose loop pose is the least accurate, while the nearest view is the
-  // easiest to match. false = the seed's rule, the argmax only.
+  // are nearest the current one (nearest_views, then overlap_views): the most votes often go to
+  // a big keyframe seen from far off, whose loop pose is the least accurate, while the nearest
+  // view is the easiest to match. false = the seed's rule, the argmax only.
   bool verify_nearest_view = true;
   // ... trying up to this many of them, nearest first (position + rotation), until one passes
   // (office 5 laps, recall of revisit frames: 57 % with 1, 70 % with 3) ...
@@ -38,7 +38,9 @@ struct LoopOptions {
   // (0 = none). The voted keyframe owns the most landmarks in the view, which is often the far,
   // early keyframe that sees the same wall from its other end, and the nearest viewpoints can
   // all be from one pass: on the office run the missed revisit frames had candidates at
-  // overlaps of 0.1-0.4 while other keyframes overlapped 0.6-1.0.
+  // overlaps of 0.1-0.4 while other keyframes overlapped 0.6-1.0. Office 5 laps, recall of
+  // revisit frames at precision 1.0, 4 spp / 1 spp: 70.1 / 73.1 % without, 82.2 / 80.1 % with 8
+  // (and 81.5 / 71.3 % with these 8 alone, no nearest viewpoints first).
   int overlap_views = 8;
   // A keyframe less than this far in time from one already chosen by overlap is skipped (s;
   // 0 = none): its view is nearly the same, so it would fail for the same reason.
