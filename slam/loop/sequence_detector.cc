@@ -181,6 +181,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   // repetitive texture that no geometry confirms).
   std::vector<int> verified_pairs(result.sequences.size(), 0);
   for (const AppearanceCandidate& c : result.candidates) verified_pairs[static_cast<size_t>(c.sequence)] += c.verified;
+  // Pairs tried: those the geometry ran on (verify_step skips the others; they carry no message).
   std::vector<int> tried_pairs(result.sequences.size(), 0);
   for (const AppearanceCandidate& c : result.candidates) tried_pairs[static_cast<size_t>(c.sequence)] += !c.message.empty();
   for (AppearanceCandidate& c : result.candidates) {
