@@ -179,11 +179,12 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   // Look-alikes are judged once the geometry is known: only a sequence with a verified pair
   // can claim the query frames (the strongest appearance match may be a shifted streak on a
   // repetitive texture that no geometry confirms).
-  std::vector<int> verified_pairs(result.sequences.size(), 0);
-  for (const AppearanceCandidate& c : result.candidates) verified_pairs[static_cast<size_t>(c.sequence)] += c.verified;
   // Pairs tried: those the geometry ran on (verify_step skips the others; they carry no message).
-  std::vector<int> tried_pairs(result.sequences.size(), 0);
-  for (const AppearanceCandidate& c : result.candidates) tried_pairs[static_cast<size_t>(c.sequence)] += !c.message.empty();
+  std::vector<int> verified_pairs(result.sequences.size(), 0), tried_pairs(result.sequences.size(), 0);
+  for (const AppearanceCandidate& c : result.candidates) {
+    verified_pairs[static_cast<size_t>(c.sequence)] += c.verified;
+    tried_pairs[static_cast<size_t>(c.sequence)] += !c.message.empty();
+  }
   for (AppearanceCandidate& c : result.candidates) {
     const size_t s = static_cast<size_t>(c.sequence);
     if (verified_pairs[s] < options.min_verified_pairs ||

@@ -95,6 +95,14 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
   return result;
 }
 
+const loop::GridDepth& SlamSystem::CurrentGridDepth(const cv::Mat& left, const cv::Mat& right,
+                                                   std::optional<loop::GridDepth>* grid_depth) const {
+  if (!*grid_depth) {
+    *grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, loop::ViewOverlapOptions{});
+  }
+  return **grid_depth;
+}
+
 SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left,
                                                 const cv::Mat& right, const geometry::Rigid3d& world_from_cam_vo,
                                                 std::optional<loop::GridDepth>* grid_depth) const {
@@ -114,9 +122,9 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
   }
   if (options_.loop.min_view_overlap > 0) {
     const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
-    const loop::ViewOverlapOptions overlap_options;
-    if (!*grid_depth) *grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, overlap_options);
-    a.view_overlap = loop::OverlapFromGridDepth(**grid_depth, rig_.camera, keyframe_from_current, overlap_options).overlap;
+    a.view_overlap = loop::OverlapFromGridDepth(CurrentGridDepth(left, right, grid_depth), rig_.camera,
+                                                keyframe_from_current, loop::ViewOverlapOptions{})
+                         .overlap;
     if (a.view_overlap < options_.loop.min_view_overlap) {
       a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " +
                   std::to_string(options_.loop.min_view_overlap);
@@ -144,14 +152,14 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     // verify, so that the candidate reports how far it got.
     std::vector<int> views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
     if (options_.loop.overlap_views > 0) {
-      if (!grid_depth) grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, {});
       loop::OverlapViewsOptions overlap_views;
       overlap_views.count = options_.loop.overlap_views;
       overlap_views.min_overlap = options_.loop.min_view_overlap;
       overlap_views.min_landmarks = options_.loop.verify.min_inliers;
       overlap_views.min_separation_ns = static_cast<std::int64_t>(options_.loop.overlap_views_separation_s * 1e9);
-      for (int k : loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate, *grid_depth,
-                                                 rig_.camera, world_from_cam_vo, overlap_views)) {
+      for (int k : loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate,
+                                                 CurrentGridDepth(left, right, &grid_depth), rig_.camera,
+                                                 world_from_cam_vo, overlap_views)) {
         if (std::find(views.begin(), views.end(), k) == views.end()) views.push_back(k);
       }
     }

@@ -81,8 +81,11 @@ class SlamSystem {
     double view_overlap = -1;  // -1 when not estimated
     std::string message;
   };
-  // `grid_depth`: the current frame's side of the view-overlap estimate, computed at the first
-  // attempt that needs it and reused by the others (it does not depend on the keyframe).
+  // The current frame's side of the view-overlap estimate (it does not depend on the keyframe):
+  // computed into `grid_depth` by the first caller that needs it, then reused.
+  const loop::GridDepth& CurrentGridDepth(const cv::Mat& left, const cv::Mat& right,
+                                          std::optional<loop::GridDepth>* grid_depth) const;
+  // `grid_depth` as for CurrentGridDepth.
   LoopAttempt AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left, const cv::Mat& right,
                           const geometry::Rigid3d& world_from_cam_vo, std::optional<loop::GridDepth>* grid_depth) const;
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
