@@ -11,6 +11,7 @@
 #include "slam/loop/circle_corroboration.h"
 #include "slam/loop/circle_descriptor.h"
 #include "slam/loop/fast_atan2.h"
+#include "slam/loop/triple_prefilter.h"
 
 namespace loopbench::loop {
 namespace {
@@ -426,6 +427,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   ImagePyramid pyramid_a, pyramid_b;
   const CircleDescriptorOptions descriptor_options{options_.descriptor_radius_px, options_.descriptor_support_scale};
   const double theta_rad = options_.theta_deg * M_PI / 180;
+  const TripleBounds triple_bounds{options_.min_radius_px, options_.max_radius_px, options_.max_scale_ratio, theta_rad};
   const double neighbourhood_sq = options_.triple_neighbourhood_px * options_.triple_neighbourhood_px;
   std::vector<char> alive(initial.size(), 1);
   std::vector<char> matched_a(result.corners_a.size(), 0);
@@ -495,6 +497,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       pa[m] = ToD(result.corners_a[static_cast<size_t>(match.a)]);
       pb[m] = ToD(result.corners_b[static_cast<size_t>(match.b)]);
     }
+    const TriplePrefilter prefilter(triple_bounds, pa[0], pa[1], pb[0], pb[1]);
     for (size_t step = 0; step + 1 < neighbours.size(); ++step) {
       size_t k = (start + step) % (neighbours.size() - 1);
       if (k >= j) ++k;
@@ -504,6 +507,9 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       }
       pa[2] = ToD(result.corners_a[static_cast<size_t>(third.a)]);
       pb[2] = ToD(result.corners_b[static_cast<size_t>(third.b)]);
+      // Most thirds fail; the polynomial form of the tests below rejects them for a fraction of
+      // the cost and never rejects one the tests accept (triple_prefilter.h).
+      if (!prefilter.MayPass(pa[2], pb[2])) continue;
       // Eq. (4)-(5).
       circle_a = CircleThrough(pa[0], pa[1], pa[2]);
       circle_b = CircleThrough(pb[0], pb[1], pb[2]);
