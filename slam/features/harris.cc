@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "slam/features/harris_response.h"
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 
@@ -99,8 +100,7 @@ nlohmann::json ToJson(const HarrisOptions& options) {
 
 cv::Mat HarrisResponse(const cv::Mat& grey_u8, const HarrisOptions& options) {
   cv::Mat response;
-  cv::cornerHarris(ToGrey(grey_u8), response, options.block_size_px, /*ksize=*/3, options.harris_k,
-                   cv::BORDER_REFLECT_101);
+  ComputeHarrisResponse(ToGrey(grey_u8), options.block_size_px, options.harris_k, &response);
   return response;
 }
 
@@ -108,11 +108,9 @@ std::vector<cv::Point2f> DetectHarrisCorners(const cv::Mat& grey_u8, const Harri
   // The response buffer is reused across calls on the same thread: a fresh 300 kB+ allocation
   // per frame costs page faults that took longer than the corner selection itself.
   thread_local cv::Mat response;
-  cv::cornerHarris(ToGrey(grey_u8), response, options.block_size_px, /*ksize=*/3, options.harris_k,
-                   cv::BORDER_REFLECT_101);
+  float max_response = 0;
+  ComputeHarrisResponse(ToGrey(grey_u8), options.block_size_px, options.harris_k, &response, &max_response);
   const int width = response.cols, height = response.rows;
-  double max_response = 0;
-  cv::minMaxLoc(response, nullptr, &max_response);
   std::vector<cv::Point2f> corners;
   if (!(max_response > 0)) return corners;
   const float threshold = static_cast<float>(options.quality_level * max_response);

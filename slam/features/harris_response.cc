@@ -1,0 +1,114 @@
+#include "slam/features/harris_response.h"
+
+#include <cstdint>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "slam/io/error.h"
+
+namespace loopbench::features {
+namespace {
+
+// BORDER_REFLECT_101 of index i into [0, n) (n >= 2; |overshoot| < n).
+int Reflect101(int i, int n) {
+  if (i < 0) return -i;
+  if (i >= n) return 2 * n - 2 - i;
+  return i;
+}
+
+}  // namespace
+
+void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double harris_k, cv::Mat* response,
+                           float* max_response) {
+  LB_CHECK(grey_u8.type() == CV_8UC1 && grey_u8.cols >= 2 && grey_u8.rows >= 2, "expected a CV_8UC1 image of 2x2 or more");
+  LB_CHECK(block_size_px >= 2 && block_size_px <= 31, "block size out of [2, 31]");
+  const int width = grey_u8.cols, height = grey_u8.rows, block = block_size_px, anchor = block_size_px / 2;
+  LB_CHECK(anchor < width && anchor < height, "image smaller than the Harris block");
+  // Buffers kept per thread: fresh megabyte allocations page-fault on every frame.
+  thread_local cv::Mat dx, dy;
+  thread_local std::vector<std::int32_t> row_sums;  // 3 planes: horizontal window sums of xx, xy, yy
+  thread_local std::vector<std::int32_t> products, extended;
+  cv::Sobel(grey_u8, dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REFLECT_101);
+  cv::Sobel(grey_u8, dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REFLECT_101);
+  const size_t plane = static_cast<size_t>(width) * height;
+  row_sums.resize(3 * plane);
+  products.resize(3 * static_cast<size_t>(width));
+  extended.resize(static_cast<size_t>(width + block));
+  // Gradient products (|Sobel| <= 1020, so a product is <= 1.05e6 and a 31x31 window sum stays
+  // below 2^31) and their horizontal window sums, exact in integers.
+  for (int y = 0; y < height; ++y) {
+    const std::int16_t* gx = dx.ptr<std::int16_t>(y);
+    const std::int16_t* gy = dy.ptr<std::int16_t>(y);
+    std::int32_t* xx = products.data();
+    std::int32_t* xy = xx + width;
+    std::int32_t* yy = xy + width;
+    for (int x = 0; x < width; ++x) {
+      const std::int32_t u = gx[x], v = gy[x];
+      xx[x] = u * u;
+      xy[x] = u * v;
+      yy[x] = v * v;
+    }
+    for (int p = 0; p < 3; ++p) {
+      const std::int32_t* source = products.data() + static_cast<size_t>(p) * width;
+      std::int32_t* out = row_sums.data() + p * plane + static_cast<size_t>(y) * width;
+      if (block == 3 && width >= 2) {
+        // The default window, without the running sum's bookkeeping.
+        out[0] = source[1] + source[0] + source[1];
+        for (int x = 1; x + 1 < width; ++x) out[x] = source[x - 1] + source[x] + source[x + 1];
+        out[width - 1] = source[width - 2] + source[width - 1] + source[width - 2];
+        continue;
+      }
+      // extended[j] = source[reflect(j - anchor)] for j in [0, width + block - 1).
+      for (int j = 0; j < width + block - 1; ++j) extended[static_cast<size_t>(j)] = source[Reflect101(j - anchor, width)];
+      std::int32_t sum = 0;
+      for (int j = 0; j < block; ++j) sum += extended[static_cast<size_t>(j)];
+      out[0] = sum;
+      for (int x = 1; x < width; ++x) {
+        sum += extended[static_cast<size_t>(x + block - 1)] - extended[static_cast<size_t>(x - 1)];
+        out[x] = sum;
+      }
+    }
+  }
+  // Vertical window sums as running column sums over reflected row indices, then the response.
+  // cv::cornerHarris scales the Sobel output by 1 / (4 block 255); its response is that scale to
+  // the fourth times the integer one.
+  const double scale = 1.0 / (4.0 * block * 255.0);
+  const double scale4 = scale * scale * scale * scale;
+  response->create(height, width, CV_32FC1);
+  std::vector<std::int32_t> column(3 * static_cast<size_t>(width), 0);
+  std::int32_t* col_a = column.data();
+  std::int32_t* col_b = col_a + width;
+  std::int32_t* col_c = col_b + width;
+  auto row_of = [&](int p, int row) { return row_sums.data() + p * plane + static_cast<size_t>(row) * width; };
+  // The window of row 0 less its last row: each row adds its last row and then drops its first.
+  for (int j = 0; j + 1 < block; ++j) {
+    const int row = Reflect101(j - anchor, height);
+    for (int p = 0; p < 3; ++p) {
+      const std::int32_t* source = row_of(p, row);
+      std::int32_t* sums = column.data() + static_cast<size_t>(p) * width;
+      for (int x = 0; x < width; ++x) sums[x] += source[x];
+    }
+  }
+  float max_value = 0;
+  for (int y = 0; y < height; ++y) {
+    // Row y's window: rows y - anchor .. y - anchor + block - 1 (reflected); the running sums
+    // hold all but the last, and after this row all but the first.
+    const int enter = Reflect101(y - anchor + block - 1, height), leave = Reflect101(y - anchor, height);
+    const std::int32_t *in_a = row_of(0, enter), *in_b = row_of(1, enter), *in_c = row_of(2, enter);
+    const std::int32_t *out_a = row_of(0, leave), *out_b = row_of(1, leave), *out_c = row_of(2, leave);
+    float* out = response->ptr<float>(y);
+    for (int x = 0; x < width; ++x) {
+      const std::int32_t a = col_a[x] + in_a[x], b = col_b[x] + in_b[x], c = col_c[x] + in_c[x];
+      col_a[x] = a - out_a[x];
+      col_b[x] = b - out_b[x];
+      col_c[x] = c - out_c[x];
+      const double sa = a, sb = b, sc = c, trace = sa + sc;
+      const float value = static_cast<float>((sa * sc - sb * sb - harris_k * trace * trace) * scale4);
+      out[x] = value;
+      max_value = value > max_value ? value : max_value;
+    }
+  }
+  if (max_response != nullptr) *max_response = max_value;
+}
+
+}  // namespace loopbench::features
