@@ -438,6 +438,13 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   // candidates change (after an accepted circle): most trials redraw a known first match.
   std::vector<std::vector<int>> neighbours_of(initial.size());
   std::vector<char> neighbours_known(initial.size(), 0);
+  // The neighbours' corners in both images as separate coordinate arrays, for the prefilter's
+  // batch (kept with the lists, cleared with them).
+  struct NeighbourCoordinates {
+    std::vector<double> a_x, a_y, b_x, b_y;
+  };
+  std::vector<NeighbourCoordinates> coordinates_of(initial.size());
+  std::vector<unsigned char> may_pass;
   auto rebuild_candidates = [&] {
     candidates.clear();
     for (size_t i = 0; i < initial.size(); ++i) {
@@ -447,6 +454,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     }
     grid.Build(candidates, initial, result.corners_a, options_.triple_neighbourhood_px);
     for (std::vector<int>& list : neighbours_of) list.clear();
+    for (NeighbourCoordinates& xy : coordinates_of) xy = {};
     std::fill(neighbours_known.begin(), neighbours_known.end(), 0);
   };
   rebuild_candidates();
@@ -480,6 +488,14 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
         const cv::Point2f d = result.corners_a[static_cast<size_t>(initial[static_cast<size_t>(i)].a)] - anchor;
         if (neighbourhood_sq == 0 || d.x * d.x + d.y * d.y <= neighbourhood_sq) neighbours.push_back(i);
       }
+      NeighbourCoordinates& xy = coordinates_of[static_cast<size_t>(first)];
+      for (const int i : neighbours) {
+        const IndexMatch& match = initial[static_cast<size_t>(i)];
+        xy.a_x.push_back(result.corners_a[static_cast<size_t>(match.a)].x);
+        xy.a_y.push_back(result.corners_a[static_cast<size_t>(match.a)].y);
+        xy.b_x.push_back(result.corners_b[static_cast<size_t>(match.b)].x);
+        xy.b_y.push_back(result.corners_b[static_cast<size_t>(match.b)].y);
+      }
     }
     if (neighbours.size() < 2) continue;
     // The second match is drawn; the third is the first neighbour, from a drawn start, that
@@ -497,19 +513,23 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       pa[m] = ToD(result.corners_a[static_cast<size_t>(match.a)]);
       pb[m] = ToD(result.corners_b[static_cast<size_t>(match.b)]);
     }
+    // Most thirds fail; the polynomial form of the tests below rejects them for a fraction of the
+    // cost and never rejects one the tests accept (triple_prefilter.h).
     const TriplePrefilter prefilter(triple_bounds, pa[0], pa[1], pb[0], pb[1]);
+    const NeighbourCoordinates& xy = coordinates_of[static_cast<size_t>(first)];
+    may_pass.resize(neighbours.size());
+    prefilter.MayPassBatch(xy.a_x.data(), xy.a_y.data(), xy.b_x.data(), xy.b_y.data(), neighbours.size(),
+                           may_pass.data());
     for (size_t step = 0; step + 1 < neighbours.size(); ++step) {
       size_t k = (start + step) % (neighbours.size() - 1);
       if (k >= j) ++k;
+      if (!may_pass[k]) continue;
       const IndexMatch& third = initial[static_cast<size_t>(neighbours[k])];
       if (initial[static_cast<size_t>(triple[1])].a == third.a || initial[static_cast<size_t>(triple[1])].b == third.b) {
         continue;
       }
       pa[2] = ToD(result.corners_a[static_cast<size_t>(third.a)]);
       pb[2] = ToD(result.corners_b[static_cast<size_t>(third.b)]);
-      // Most thirds fail; the polynomial form of the tests below rejects them for a fraction of
-      // the cost and never rejects one the tests accept (triple_prefilter.h).
-      if (!prefilter.MayPass(pa[2], pb[2])) continue;
       // Eq. (4)-(5).
       circle_a = CircleThrough(pa[0], pa[1], pa[2]);
       circle_b = CircleThrough(pb[0], pb[1], pb[2]);

@@ -59,4 +59,64 @@ bool TriplePrefilter::MayPass(const cv::Point2d& a2, const cv::Point2d& b2) cons
   return true;
 }
 
+namespace {
+
+struct SideConstants {
+  double p0x, p0y, p1x, p1y, ex, ey, edge_sq;
+};
+struct Limits {
+  double min_radius_sq, max_radius_sq, scale_sq, cos_theta;
+  bool test_angles;
+};
+
+// One image's triangle measures for the third point (x, y): as TriplePrefilter::Measure.
+inline void MeasureInline(const SideConstants& s, double x, double y, double* cross, double* sides, double* d0,
+                          double* d1, double* d2) {
+  const double e02x = x - s.p0x, e02y = y - s.p0y, e12x = x - s.p1x, e12y = y - s.p1y;
+  *cross = s.ex * e02y - s.ey * e02x;
+  *sides = s.edge_sq * (e02x * e02x + e02y * e02y) * (e12x * e12x + e12y * e12y);
+  *d0 = s.ex * e02x + s.ey * e02y;
+  *d1 = -(e12x * s.ex + e12y * s.ey);
+  *d2 = e02x * e12x + e02y * e12y;
+}
+
+inline bool AngleMayAgree(double da, double ca, double db, double cb, double cos_theta) {
+  const double dot = (da * da - ca * ca) * (db * db - cb * cb) + 4 * ca * cb * da * db;
+  const double lengths = (da * da + ca * ca) * (db * db + cb * cb);
+  return dot > cos_theta * lengths;
+}
+
+// Compiled for AVX2 too where the machine has it (chosen at run time). The verdicts do not depend
+// on the instruction set beyond rounding, which the margins cover, so outputs stay identical.
+__attribute__((target_clones("avx2", "default"))) void BatchVerdicts(const SideConstants& a, const SideConstants& b,
+                                                                    const Limits& limits, const double* a2_x,
+                                                                    const double* a2_y, const double* b2_x,
+                                                                    const double* b2_y, size_t n,
+                                                                    unsigned char* pass) {
+  for (size_t i = 0; i < n; ++i) {
+    double ca, pa, da0, da1, da2, cb, pb, db0, db1, db2;
+    MeasureInline(a, a2_x[i], a2_y[i], &ca, &pa, &da0, &da1, &da2);
+    MeasureInline(b, b2_x[i], b2_y[i], &cb, &pb, &db0, &db1, &db2);
+    const double area_a = 4 * ca * ca, area_b = 4 * cb * cb;
+    bool ok = (pa <= limits.max_radius_sq * area_a) & (pa >= limits.min_radius_sq * area_a) &
+              (pb <= limits.max_radius_sq * area_b) & (pb >= limits.min_radius_sq * area_b);
+    const double ratio_num = pb * area_a, ratio_den = pa * area_b;
+    ok &= (ratio_num <= limits.scale_sq * ratio_den) & (limits.scale_sq * ratio_num >= ratio_den);
+    const bool angles = AngleMayAgree(da0, ca, db0, cb, limits.cos_theta) &
+                        AngleMayAgree(da1, ca, db1, cb, limits.cos_theta) &
+                        AngleMayAgree(da2, ca, db2, cb, limits.cos_theta);
+    pass[i] = static_cast<unsigned char>(ok & (angles | !limits.test_angles));
+  }
+}
+
+}  // namespace
+
+void TriplePrefilter::MayPassBatch(const double* a2_x, const double* a2_y, const double* b2_x, const double* b2_y,
+                                   size_t n, unsigned char* pass) const {
+  const SideConstants a{a_.p0.x, a_.p0.y, a_.p1.x, a_.p1.y, a_.edge01.x, a_.edge01.y, a_.edge01_sq};
+  const SideConstants b{b_.p0.x, b_.p0.y, b_.p1.x, b_.p1.y, b_.edge01.x, b_.edge01.y, b_.edge01_sq};
+  const Limits limits{min_radius_sq_, max_radius_sq_, scale_sq_, cos_theta_, test_angles_};
+  BatchVerdicts(a, b, limits, a2_x, a2_y, b2_x, b2_y, n, pass);
+}
+
 }  // namespace loopbench::loop

@@ -14,6 +14,7 @@
 // few candidates that pass it.
 #pragma once
 
+#include <cstddef>
 #include <opencv2/core.hpp>
 
 namespace loopbench::loop {
@@ -36,6 +37,12 @@ class TriplePrefilter {
   // theta_rad. The margins (relative 1e-6 on radii, 1e-4 rad on theta) cover the rounding of both
   // forms, so it never rejects a triple that the exact tests accept.
   bool MayPass(const cv::Point2d& a2, const cv::Point2d& b2) const;
+
+  // MayPass for n thirds at once (coordinates of a2 and b2 as separate arrays): pass[i] is 1 when
+  // MayPass would return true, 0 otherwise. Branch-free, so that it vectorises; the search runs
+  // it over all neighbours of a trial, since nearly every trial fails on all of them.
+  void MayPassBatch(const double* a2_x, const double* a2_y, const double* b2_x, const double* b2_y, size_t n,
+                    unsigned char* pass) const;
 
  private:
   struct Side {

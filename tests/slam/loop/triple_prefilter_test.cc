@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "slam/loop/circle.h"
 
@@ -70,6 +71,49 @@ TEST(TriplePrefilter, NeverRejectsATripleTheExactTestsAccept) {
   EXPECT_GT(exact_passes, 1000);
   EXPECT_LE(prefilter_passes, exact_passes + exact_passes / 100);
   EXPECT_GT(unrelated_rejected, unrelated * 95 / 100);
+}
+
+// The batch form gives MayPass's verdicts (FMA contraction in its AVX2 build may flip a verdict
+// only within the rounding margin) and is as conservative.
+TEST(TriplePrefilter, BatchGivesTheSameVerdicts) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coordinate(0, 320), offset(-60, 60), unit(0, 1);
+  std::normal_distribution<double> noise(0, 1);
+  int compared = 0, disagreements = 0, exact_passes = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const cv::Point2d a0(coordinate(rng), coordinate(rng)), a1 = a0 + cv::Point2d(offset(rng), offset(rng));
+    const double scale = std::exp(2 * (unit(rng) - 0.5)), angle = 2 * M_PI * unit(rng);
+    const double c = scale * std::cos(angle), s = scale * std::sin(angle);
+    const cv::Point2d t(coordinate(rng), coordinate(rng));
+    auto map = [&](const cv::Point2d& p, double sigma) {
+      return cv::Point2d(c * p.x - s * p.y, s * p.x + c * p.y) + t + sigma * cv::Point2d(noise(rng), noise(rng));
+    };
+    const cv::Point2d b0 = map(a0, 0), b1 = map(a1, 0);
+    const TriplePrefilter prefilter(kBounds, a0, a1, b0, b1);
+    std::vector<double> ax, ay, bx, by;
+    for (int k = 0; k < 37; ++k) {  // an odd count, so a vector loop has a remainder
+      const cv::Point2d a2 = a0 + cv::Point2d(offset(rng), offset(rng));
+      const cv::Point2d b2 = k % 3 == 0 ? cv::Point2d(coordinate(rng), coordinate(rng)) : map(a2, 3 * unit(rng));
+      ax.push_back(a2.x);
+      ay.push_back(a2.y);
+      bx.push_back(b2.x);
+      by.push_back(b2.y);
+    }
+    std::vector<unsigned char> pass(ax.size(), 7);
+    prefilter.MayPassBatch(ax.data(), ay.data(), bx.data(), by.data(), ax.size(), pass.data());
+    for (size_t k = 0; k < ax.size(); ++k) {
+      ASSERT_LE(pass[k], 1);
+      const cv::Point2d a[3] = {a0, a1, {ax[k], ay[k]}}, b[3] = {b0, b1, {bx[k], by[k]}};
+      if (ExactTestsPass(kBounds, a, b)) {
+        ++exact_passes;
+        ASSERT_EQ(pass[k], 1) << "trial " << trial << " third " << k;
+      }
+      ++compared;
+      disagreements += (pass[k] == 1) != prefilter.MayPass(a[2], b[2]);
+    }
+  }
+  EXPECT_GT(exact_passes, 1000);
+  EXPECT_LE(disagreements, compared / 10000);
 }
 
 TEST(TriplePrefilter, AcceptsASimilarityAndRejectsAMirroredOrShuffledTriple) {
