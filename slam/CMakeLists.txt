@@ -9,6 +9,11 @@ loopbench_library(NAME loopbench_slam_odometry ALIAS loopbench::slam_odometry DI
                   DEPS loopbench::slam_features opencv_calib3d Ceres::ceres)
 loopbench_library(NAME loopbench_slam_loop ALIAS loopbench::slam_loop DIR ${CMAKE_CURRENT_SOURCE_DIR}/loop
                   DEPS loopbench::slam_odometry opencv_features2d opencv_calib3d)
+# The descriptor's gradient rows vectorise only when the compiler may evaluate both sides of a
+# select and inline sqrt without errno. Neither flag changes a computed value (no reassociation,
+# no contraction): the descriptors keep their bits, as the Table I outputs show.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/loop/circle_descriptor.cc
+                            PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
 loopbench_library(NAME loopbench_slam_closing ALIAS loopbench::slam_closing DIR ${CMAKE_CURRENT_SOURCE_DIR}/closing
                   DEPS loopbench::slam_loop Ceres::ceres)
 loopbench_library(NAME loopbench_slam_pipeline ALIAS loopbench::slam_pipeline DIR ${CMAKE_CURRENT_SOURCE_DIR}/pipeline

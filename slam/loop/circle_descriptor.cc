@@ -19,6 +19,22 @@ double HalfWindow(const CircleDescriptorOptions& options) {
   return options.canonical_radius_px * options.support_scale;
 }
 
+// For u in [1, cols - 1): the gradient of row `centre` by central differences, its magnitude times
+// the column's and the row's Gaussian weight, and its orientation in bins of 2 pi / 8, in [0, 8].
+// Compiled for AVX2 too where the machine has it (chosen at run time; no FMA, so the same bits).
+__attribute__((target_clones("avx2", "default"))) void GradientRow(const float* above, const float* centre,
+                                                                  const float* below, const float* column_weight,
+                                                                  float row_weight, float bins_per_rad, int cols,
+                                                                  float* magnitude, float* orientation) {
+  for (int u = 1; u < cols - 1; ++u) {
+    const float gx = centre[u + 1] - centre[u - 1];
+    const float gy = below[u] - above[u];
+    magnitude[u] = std::sqrt(gx * gx + gy * gy) * column_weight[u] * row_weight;
+    const float bin = static_cast<float>(FastAtan2(gy, gx)) * bins_per_rad;
+    orientation[u] = bin < 0 ? bin + kOrientationBins : bin;
+  }
+}
+
 }  // namespace
 
 ImagePyramid BuildPyramid(const cv::Mat& grey_u8, int max_levels, int min_side_px) {
@@ -129,30 +145,34 @@ cv::Mat CircleSiftDescriptor(const ImagePyramid& pyramid, const Circle& circle, 
     entry.weight = static_cast<float>(std::exp(-d * d / (2 * sigma * sigma)));
   }
   const float bins_per_rad = static_cast<float>(kOrientationBins / (2 * M_PI));
+  // Per row, first every pixel's weighted gradient magnitude and orientation (in bins), a loop
+  // without branches that vectorises, then the serial binning. The same operations in the same
+  // order as one fused loop, so the same bits, at half the time: the arctangent's divisions and
+  // selects dominated the fused loop.
+  const int cols = patch.cols;
+  std::vector<float> column_weight(static_cast<size_t>(cols));
+  for (int u = 0; u < cols; ++u) column_weight[static_cast<size_t>(u)] = axis[static_cast<size_t>(u)].weight;
+  std::vector<float> magnitude(static_cast<size_t>(cols)), orientation(static_cast<size_t>(cols));
   for (int v = 1; v < patch.rows - 1; ++v) {
     const Axis& row = axis[static_cast<size_t>(v)];
     if (!row.inside) continue;
-    const float* above = patch.ptr<float>(v - 1);
-    const float* centre = patch.ptr<float>(v);
-    const float* below = patch.ptr<float>(v + 1);
-    for (int u = 1; u < patch.cols - 1; ++u) {
+    GradientRow(patch.ptr<float>(v - 1), patch.ptr<float>(v), patch.ptr<float>(v + 1), column_weight.data(), row.weight,
+                bins_per_rad, cols, magnitude.data(), orientation.data());
+    for (int u = 1; u < cols - 1; ++u) {
       const Axis& column = axis[static_cast<size_t>(u)];
       if (!column.inside) continue;
-      const float gx = centre[u + 1] - centre[u - 1];
-      const float gy = below[u] - above[u];
-      const float magnitude = std::sqrt(gx * gx + gy * gy) * column.weight * row.weight;
-      float orientation = static_cast<float>(FastAtan2(gy, gx)) * bins_per_rad;
-      if (orientation < 0) orientation += kOrientationBins;
-      int o0 = static_cast<int>(orientation);
-      const float fo = orientation - static_cast<float>(o0);
-      o0 &= kOrientationBins - 1;  // orientation may round up to exactly kOrientationBins
+      const float weighted = magnitude[static_cast<size_t>(u)];
+      const float bin = orientation[static_cast<size_t>(u)];
+      int o0 = static_cast<int>(bin);
+      const float fo = bin - static_cast<float>(o0);
+      o0 &= kOrientationBins - 1;  // the bin may round up to exactly kOrientationBins
       const int o1 = (o0 + 1) & (kOrientationBins - 1);
       const float wy[2] = {1 - row.fraction, row.fraction};
       const float wx[2] = {1 - column.fraction, column.fraction};
       for (int dy = 0; dy < 2; ++dy) {
         float* cells = padded + ((row.cell + dy) * kPadded + column.cell) * kOrientationBins;
         for (int dx = 0; dx < 2; ++dx) {
-          const float w = magnitude * wy[dy] * wx[dx];
+          const float w = weighted * wy[dy] * wx[dx];
           cells[dx * kOrientationBins + o0] += w * (1 - fo);
           cells[dx * kOrientationBins + o1] += w * fo;
         }

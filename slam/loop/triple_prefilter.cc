@@ -92,7 +92,7 @@ __attribute__((target_clones("avx2", "default"))) void BatchVerdicts(const SideC
                                                                     const Limits& limits, const double* a2_x,
                                                                     const double* a2_y, const double* b2_x,
                                                                     const double* b2_y, size_t n,
-                                                                    unsigned char* pass) {
+                                                                    std::int64_t* pass) {
   for (size_t i = 0; i < n; ++i) {
     double ca, pa, da0, da1, da2, cb, pb, db0, db1, db2;
     MeasureInline(a, a2_x[i], a2_y[i], &ca, &pa, &da0, &da1, &da2);
@@ -105,14 +105,14 @@ __attribute__((target_clones("avx2", "default"))) void BatchVerdicts(const SideC
     const bool angles = AngleMayAgree(da0, ca, db0, cb, limits.cos_theta) &
                         AngleMayAgree(da1, ca, db1, cb, limits.cos_theta) &
                         AngleMayAgree(da2, ca, db2, cb, limits.cos_theta);
-    pass[i] = static_cast<unsigned char>(ok & (angles | !limits.test_angles));
+    pass[i] = ok & (angles | !limits.test_angles);
   }
 }
 
 }  // namespace
 
 void TriplePrefilter::MayPassBatch(const double* a2_x, const double* a2_y, const double* b2_x, const double* b2_y,
-                                   size_t n, unsigned char* pass) const {
+                                   size_t n, std::int64_t* pass) const {
   const SideConstants a{a_.p0.x, a_.p0.y, a_.p1.x, a_.p1.y, a_.edge01.x, a_.edge01.y, a_.edge01_sq};
   const SideConstants b{b_.p0.x, b_.p0.y, b_.p1.x, b_.p1.y, b_.edge01.x, b_.edge01.y, b_.edge01_sq};
   const Limits limits{min_radius_sq_, max_radius_sq_, scale_sq_, cos_theta_, test_angles_};

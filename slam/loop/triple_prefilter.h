@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <opencv2/core.hpp>
 
 namespace loopbench::loop {
@@ -39,10 +40,11 @@ class TriplePrefilter {
   bool MayPass(const cv::Point2d& a2, const cv::Point2d& b2) const;
 
   // MayPass for n thirds at once (coordinates of a2 and b2 as separate arrays): pass[i] is 1 when
-  // MayPass would return true, 0 otherwise. Branch-free, so that it vectorises; the search runs
-  // it over all neighbours of a trial, since nearly every trial fails on all of them.
+  // MayPass would return true, 0 otherwise. Branch-free, so that it vectorises (the verdicts are
+  // 64-bit like the coordinates: a byte per verdict kept the compiler from vectorising); the
+  // search runs it over all neighbours of a trial, since nearly every trial fails on all of them.
   void MayPassBatch(const double* a2_x, const double* a2_y, const double* b2_x, const double* b2_y, size_t n,
-                    unsigned char* pass) const;
+                    std::int64_t* pass) const;
 
  private:
   struct Side {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -99,7 +100,7 @@ TEST(TriplePrefilter, BatchGivesTheSameVerdicts) {
       bx.push_back(b2.x);
       by.push_back(b2.y);
     }
-    std::vector<unsigned char> pass(ax.size(), 7);
+    std::vector<std::int64_t> pass(ax.size(), 7);
     prefilter.MayPassBatch(ax.data(), ay.data(), bx.data(), by.data(), ax.size(), pass.data());
     for (size_t k = 0; k < ax.size(); ++k) {
       ASSERT_LE(pass[k], 1);
