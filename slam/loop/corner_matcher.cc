@@ -313,15 +313,18 @@ class CandidateGrid {
       cells_[static_cast<size_t>(CellY(p.y) * cols_ + CellX(p.x))].push_back(i);
     }
   }
-  // Candidates whose cell neighbours the point's cell, in ascending index order (the order the
-  // draws index into, so results do not depend on the binning).
-  void Near(const cv::Point2f& p, std::vector<int>* out) const {
+  // The candidates whose cell neighbours the point's cell and that pass `keep`, in ascending index
+  // order (the order the draws index into, so results do not depend on the binning). Filtering
+  // before sorting: the filter drops about two thirds of the 3 x 3 cells' candidates.
+  template <typename Keep>
+  void Near(const cv::Point2f& p, Keep keep, std::vector<int>* out) const {
     out->clear();
     const int cx = CellX(p.x), cy = CellY(p.y);
     for (int y = std::max(0, cy - 1); y <= std::min(rows_ - 1, cy + 1); ++y) {
       for (int x = std::max(0, cx - 1); x <= std::min(cols_ - 1, cx + 1); ++x) {
-        const std::vector<int>& cell = cells_[static_cast<size_t>(y * cols_ + x)];
-        out->insert(out->end(), cell.begin(), cell.end());
+        for (const int i : cells_[static_cast<size_t>(y * cols_ + x)]) {
+          if (keep(i)) out->push_back(i);
+        }
       }
     }
     std::sort(out->begin(), out->end());
@@ -461,7 +464,6 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     std::fill(neighbours_known.begin(), neighbours_known.end(), 0);
   };
   rebuild_candidates();
-  std::vector<int> near;
   auto radius_ok = [&](const Circle& circle) {
     return circle.radius_px >= options_.min_radius_px && circle.radius_px <= options_.max_radius_px;
   };
@@ -481,17 +483,22 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     std::vector<int>& neighbours = neighbours_of[static_cast<size_t>(first)];
     if (!neighbours_known[static_cast<size_t>(first)]) {
       neighbours_known[static_cast<size_t>(first)] = 1;
-      grid.Near(anchor, &near);
-      for (const int i : near) {
-        // Top-k candidates: one corner may appear in several; a triple needs three distinct
-        // corners on each side.
-        if (initial[static_cast<size_t>(i)].a == first_match.a || initial[static_cast<size_t>(i)].b == first_match.b) {
-          continue;
-        }
-        const cv::Point2f d = result.corners_a[static_cast<size_t>(initial[static_cast<size_t>(i)].a)] - anchor;
-        if (neighbourhood_sq == 0 || d.x * d.x + d.y * d.y <= neighbourhood_sq) neighbours.push_back(i);
-      }
+      grid.Near(
+          anchor,
+          [&](int i) {
+            // Top-k candidates: one corner may appear in several; a triple needs three distinct
+            // corners on each side.
+            const IndexMatch& match = initial[static_cast<size_t>(i)];
+            if (match.a == first_match.a || match.b == first_match.b) return false;
+            const cv::Point2f d = result.corners_a[static_cast<size_t>(match.a)] - anchor;
+            return neighbourhood_sq == 0 || d.x * d.x + d.y * d.y <= neighbourhood_sq;
+          },
+          &neighbours);
       NeighbourCoordinates& xy = coordinates_of[static_cast<size_t>(first)];
+      xy.a_x.reserve(neighbours.size());
+      xy.a_y.reserve(neighbours.size());
+      xy.b_x.reserve(neighbours.size());
+      xy.b_y.reserve(neighbours.size());
       for (const int i : neighbours) {
         const IndexMatch& match = initial[static_cast<size_t>(i)];
         xy.a_x.push_back(result.corners_a[static_cast<size_t>(match.a)].x);
