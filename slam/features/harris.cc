@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "slam/features/harris_response.h"
@@ -29,7 +31,8 @@ cv::Mat ToGrey(const cv::Mat& image) {
 }
 
 // Occupancy of kept corners on a grid of min_distance-sized buckets: a new corner only has to
-// look at the 3x3 buckets around it.
+// look at the 3x3 buckets around it. A bucket holds at most one corner (two corners in one bucket
+// would be closer than min_distance on both axes), so the grid is one flat array.
 class MinDistanceGrid {
  public:
   MinDistanceGrid(int width, int height, int min_distance_px)
@@ -37,25 +40,24 @@ class MinDistanceGrid {
         cols_(width / cell_ + 1),
         rows_(height / cell_ + 1),
         min_distance_(min_distance_px),
-        buckets_(static_cast<size_t>(cols_ * rows_)) {}
+        buckets_(static_cast<size_t>(cols_ * rows_), cv::Point(-1, -1)) {}
 
   bool Free(int x, int y) const {
     if (min_distance_ <= 0) return true;
     const int bx = x / cell_, by = y / cell_;
     for (int j = std::max(0, by - 1); j <= std::min(rows_ - 1, by + 1); ++j) {
       for (int i = std::max(0, bx - 1); i <= std::min(cols_ - 1, bx + 1); ++i) {
-        for (const cv::Point& p : buckets_[static_cast<size_t>(j * cols_ + i)]) {
-          if (std::abs(p.x - x) < min_distance_ && std::abs(p.y - y) < min_distance_) return false;
-        }
+        const cv::Point& p = buckets_[static_cast<size_t>(j * cols_ + i)];
+        if (p.x >= 0 && std::abs(p.x - x) < min_distance_ && std::abs(p.y - y) < min_distance_) return false;
       }
     }
     return true;
   }
-  void Add(int x, int y) { buckets_[static_cast<size_t>((y / cell_) * cols_ + x / cell_)].push_back({x, y}); }
+  void Add(int x, int y) { buckets_[static_cast<size_t>((y / cell_) * cols_ + x / cell_)] = {x, y}; }
 
  private:
   int cell_, cols_, rows_, min_distance_;
-  std::vector<std::vector<cv::Point>> buckets_;
+  std::vector<cv::Point> buckets_;
 };
 
 }  // namespace
@@ -133,11 +135,22 @@ std::vector<cv::Point2f> DetectHarrisCorners(const cv::Mat& grey_u8, const Harri
       candidates.push_back({r, x, y});
     }
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.response != b.response) return a.response > b.response;
-    if (a.y != b.y) return a.y < b.y;
-    return a.x < b.x;
-  });
+  // Strongest first, ties by (y, x): as one 64-bit key (the response's bits, which order like the
+  // positive floats they are, inverted; then y and x), since sorting thousands of candidates by a
+  // three-field comparator took longer than computing the response.
+  LB_CHECK(width < 65536 && height < 65536, "image too large for the corner sort key");
+  std::vector<std::uint64_t> keys(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &candidates[i].response, sizeof bits);
+    keys[i] = (static_cast<std::uint64_t>(~bits) << 32) | (static_cast<std::uint64_t>(candidates[i].y) << 16) |
+              static_cast<std::uint64_t>(candidates[i].x);
+  }
+  std::sort(keys.begin(), keys.end());
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const int x = static_cast<int>(keys[i] & 0xFFFF), y = static_cast<int>((keys[i] >> 16) & 0xFFFF);
+    candidates[i] = {response.ptr<float>(y)[x], x, y};
+  }
 
   const int cells = options.grid_cols * options.grid_rows;
   const int quota = std::max(1, options.max_corners / cells);

@@ -1,5 +1,6 @@
 #include "slam/features/harris_response.h"
 
+#include <bit>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -14,6 +15,38 @@ int Reflect101(int i, int n) {
   if (i < 0) return -i;
   if (i >= n) return 2 * n - 2 - i;
   return i;
+}
+
+// window = running + entering; running = window - leaving (one product plane of one row).
+void SlideWindow(const std::int32_t* __restrict entering, const std::int32_t* __restrict leaving, int width,
+                 std::int32_t* __restrict running, std::int32_t* __restrict window) {
+  for (int x = 0; x < width; ++x) {
+    window[x] = running[x] + entering[x];
+    running[x] = window[x] - leaving[x];
+  }
+}
+
+// The response of one row from its window sums; exact products in double (they stay below 2^53).
+// Compiled for AVX2 too where the machine has it (chosen at run time; no FMA, so the same bits).
+__attribute__((target_clones("avx2", "default"))) void ResponseRow(const std::int32_t* a, const std::int32_t* b,
+                                                                  const std::int32_t* c, int width, double harris_k,
+                                                                  double scale4, float* out) {
+  for (int x = 0; x < width; ++x) {
+    const double sa = a[x], sb = b[x], sc = c[x], trace = sa + sc;
+    out[x] = static_cast<float>((sa * sc - sb * sb - harris_k * trace * trace) * scale4);
+  }
+}
+
+// max(start, values[0..n)) for start >= 0. Compared as the floats' bit patterns: positive floats
+// order like them and negative ones are negative integers, below start. An integer maximum
+// vectorises; a float one does not (the compiler must keep its NaN semantics).
+__attribute__((target_clones("avx2", "default"))) float RowMaximum(const float* values, int n, float start) {
+  std::int32_t best = std::bit_cast<std::int32_t>(start);
+  for (int i = 0; i < n; ++i) {
+    const std::int32_t bits = std::bit_cast<std::int32_t>(values[i]);
+    best = bits > best ? bits : best;
+  }
+  return std::bit_cast<float>(best);
 }
 
 }  // namespace
@@ -90,6 +123,14 @@ void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double har
     }
   }
   float max_value = 0;
+  thread_local std::vector<std::int32_t> window_a, window_b, window_c;
+  window_a.resize(static_cast<size_t>(width));
+  window_b.resize(static_cast<size_t>(width));
+  window_c.resize(static_cast<size_t>(width));
+  // Plain pointers: a thread_local's address is looked up on every use inside a loop.
+  std::int32_t* const sum_a = window_a.data();
+  std::int32_t* const sum_b = window_b.data();
+  std::int32_t* const sum_c = window_c.data();
   for (int y = 0; y < height; ++y) {
     // Row y's window: rows y - anchor .. y - anchor + block - 1 (reflected); the running sums
     // hold all but the last, and after this row all but the first.
@@ -97,16 +138,12 @@ void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double har
     const std::int32_t *in_a = row_of(0, enter), *in_b = row_of(1, enter), *in_c = row_of(2, enter);
     const std::int32_t *out_a = row_of(0, leave), *out_b = row_of(1, leave), *out_c = row_of(2, leave);
     float* out = response->ptr<float>(y);
-    for (int x = 0; x < width; ++x) {
-      const std::int32_t a = col_a[x] + in_a[x], b = col_b[x] + in_b[x], c = col_c[x] + in_c[x];
-      col_a[x] = a - out_a[x];
-      col_b[x] = b - out_b[x];
-      col_c[x] = c - out_c[x];
-      const double sa = a, sb = b, sc = c, trace = sa + sc;
-      const float value = static_cast<float>((sa * sc - sb * sb - harris_k * trace * trace) * scale4);
-      out[x] = value;
-      max_value = value > max_value ? value : max_value;
-    }
+    // Small loops of one type each, so that each vectorises.
+    SlideWindow(in_a, out_a, width, col_a, sum_a);
+    SlideWindow(in_b, out_b, width, col_b, sum_b);
+    SlideWindow(in_c, out_c, width, col_c, sum_c);
+    ResponseRow(sum_a, sum_b, sum_c, width, harris_k, scale4, out);
+    max_value = RowMaximum(out, width, max_value);
   }
   if (max_response != nullptr) *max_response = max_value;
 }
