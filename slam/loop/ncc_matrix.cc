@@ -4,6 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "slam/io/error.h"
 
@@ -98,6 +101,26 @@ inline void InsertTopK(float value, float* top, int k) {
   top[slot] = value;
 }
 
+// Appends the j with values[j] >= threshold, ascending. Four values are compared at once and
+// a group none of which reaches the threshold (nearly all of them) costs one predictable branch.
+void AppendColumnsAtLeast(const float* values, int n, float threshold, std::vector<int>* out) {
+  int j = 0;
+#if defined(__SSE2__)
+  const __m128 limit = _mm_set1_ps(threshold);
+  for (; j + 4 <= n; j += 4) {
+    int mask = _mm_movemask_ps(_mm_cmpge_ps(_mm_loadu_ps(values + j), limit));
+    while (mask != 0) {
+      const int lane = __builtin_ctz(static_cast<unsigned>(mask));
+      out->push_back(j + lane);
+      mask &= mask - 1;
+    }
+  }
+#endif
+  for (; j < n; ++j) {
+    if (values[j] >= threshold) out->push_back(j);
+  }
+}
+
 }  // namespace
 
 std::vector<IndexMatch> MutualTopKMatches(const cv::Mat& scores, int k, float min_score) {
@@ -112,10 +135,20 @@ std::vector<IndexMatch> MutualTopKMatches(const cv::Mat& scores, int k, float mi
   const float lowest = -std::numeric_limits<float>::infinity();
   std::vector<float> row_top(static_cast<size_t>(k)), col_top(static_cast<size_t>(scores.cols) * k, lowest);
   std::vector<float> row_kth(static_cast<size_t>(scores.rows)), col_kth(static_cast<size_t>(scores.cols));
+  // Only scores of at least min_score enter: a match needs s >= min_score as well as s >= the
+  // k-th value, and when fewer than k scores of a row reach min_score its k-th value is below any
+  // such s either way (-inf here), so the outcome is the same. Most scores are far below it, so
+  // the few that reach it are listed once per row (ascending column) and both passes read only
+  // those.
+  std::vector<int> row_begin(static_cast<size_t>(scores.rows) + 1, 0), columns;
   for (int i = 0; i < scores.rows; ++i) {
     const float* row = scores.ptr<float>(i);
+    const size_t first = columns.size();
+    AppendColumnsAtLeast(row, scores.cols, min_score, &columns);
+    row_begin[static_cast<size_t>(i) + 1] = static_cast<int>(columns.size());
     std::fill(row_top.begin(), row_top.end(), lowest);
-    for (int j = 0; j < scores.cols; ++j) {
+    for (size_t e = first; e < columns.size(); ++e) {
+      const int j = columns[e];
       InsertTopK(row[j], row_top.data(), k);
       InsertTopK(row[j], &col_top[static_cast<size_t>(j) * k], k);
     }
@@ -126,11 +159,10 @@ std::vector<IndexMatch> MutualTopKMatches(const cv::Mat& scores, int k, float mi
   for (int i = 0; i < scores.rows; ++i) {
     const float* row = scores.ptr<float>(i);
     row_matches.clear();
-    for (int j = 0; j < scores.cols; ++j) {
+    for (int e = row_begin[static_cast<size_t>(i)]; e < row_begin[static_cast<size_t>(i) + 1]; ++e) {
+      const int j = columns[static_cast<size_t>(e)];
       const float s = row[j];
-      if (s >= min_score && s >= row_kth[static_cast<size_t>(i)] && s >= col_kth[static_cast<size_t>(j)]) {
-        row_matches.push_back({i, j, s});
-      }
+      if (s >= row_kth[static_cast<size_t>(i)] && s >= col_kth[static_cast<size_t>(j)]) row_matches.push_back({i, j, s});
     }
     // Ties at the k-th value may admit more than k; keep the k best (stable: lower j first).
     std::stable_sort(row_matches.begin(), row_matches.end(),
