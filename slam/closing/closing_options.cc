@@ -29,7 +29,7 @@ void ClosingOptions::Check() const {
 
 std::string ClosingOptions::ResolvedRingStart() const {
   if (ring_start != "auto") return ring_start;
-  return method == "cycle" ? "since_last_closing" : "revisited";
+  return method == "constrained" ? "revisited" : "since_last_closing";
 }
 
 ClosingOptions ReadClosingOptions(const nlohmann::json& object, const std::string& source) {

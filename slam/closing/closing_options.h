@@ -19,9 +19,10 @@ struct ClosingOptions {
   // since then is spread and the map already made consistent stays fixed (closing at every
   // revisit frame otherwise re-warps earlier laps by each loop's centimetres of noise);
   // "revisited" = seed 000's ring, from the revisited keyframe to now; "auto" = since_last_closing
-  // for cycle, revisited for pose_graph and constrained, the better of the two for each on the
-  // office 5 laps at 4 spp (closed ATE: cycle 0.025 m against 0.033 m; pose_graph 0.035 m against
-  // 0.136 m, whose near-rigid loop edges pin every short ring to its loop's pose error).
+  // for cycle and pose_graph, revisited for constrained, the better of the two for each on the
+  // office 5 laps at 4 spp with the loop sigmas below (closed ATE / recall of revisit frames:
+  // cycle 0.026 m / 82 % against 0.033 m; pose_graph 0.046 m / 52 % against 0.096 m / 54 %;
+  // constrained 0.039 m / 71 % against 0.150 m / 23 %).
   std::string ring_start = "auto";
   // ring_start with "auto" resolved for `method`.
   std::string ResolvedRingStart() const;
@@ -33,10 +34,13 @@ struct ClosingOptions {
   // odometry drifts more in heading than in position).
   double odometry_sigma_m = 0.005;
   double odometry_sigma_deg = 0.5;
-  // Pose graph: standard deviation of the loop edge (m, deg). Much smaller than the odometry's
-  // because P3P against the revisited landmarks has no accumulated drift.
-  double loop_sigma_m = 0.001;
-  double loop_sigma_deg = 0.01;
+  // Pose graph and constrained: standard deviation of the loop edge (m, deg): what the accepted
+  // loop poses achieve against ground truth on the office 5 laps (median error 0.017 m and
+  // 0.22 deg, 90th percentile 0.037 m and 0.61 deg). The earlier 1 mm / 0.01 deg treated each
+  // loop pose as exact and pinned the ring to its error: pose_graph 0.081 m and 47 %, constrained
+  // 0.048 m and 62 % (closed ATE, recall), against 0.046 m / 52 % and 0.039 m / 71 % now.
+  double loop_sigma_m = 0.02;
+  double loop_sigma_deg = 0.25;
   // Pose graph: Levenberg-Marquardt iterations at most.
   int max_iterations = 100;
 

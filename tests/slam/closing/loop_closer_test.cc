@@ -56,7 +56,10 @@ TEST_P(LoopCloserTest, MovesTheRingAndReanchorsItsLandmarks) {
   EXPECT_EQ(result.ring_keyframes.back(), n - 1);
   EXPECT_EQ(result.landmarks_moved, 2 * (n - 2));
   EXPECT_GT(result.translation_error_m, 0.1);
-  EXPECT_LT((result.world_from_current.translation - loop.translation).norm(), GetParam() == "cycle" ? 1e-12 : 2e-3);
+  // The cycle method lands on the loop pose exactly; the optimisers weigh the loop edge (sigma 2 cm)
+  // against a chain of ten 5 mm odometry edges, which keeps a few percent of the error.
+  EXPECT_LT((result.world_from_current.translation - loop.translation).norm(),
+            GetParam() == "cycle" ? 1e-12 : 0.05 * result.translation_error_m);
   for (int k = 0; k < n; ++k) {
     const auto& kf = map.keyframes()[static_cast<size_t>(k)];
     if (k <= 2) {
@@ -221,7 +224,7 @@ TEST(ClosingOptions, AutoRingStartDependsOnTheMethod) {
   EXPECT_EQ(options.ring_start, "auto");
   EXPECT_EQ(options.ResolvedRingStart(), "since_last_closing");  // cycle
   options.method = "pose_graph";
-  EXPECT_EQ(options.ResolvedRingStart(), "revisited");
+  EXPECT_EQ(options.ResolvedRingStart(), "since_last_closing");
   options.method = "constrained";
   EXPECT_EQ(options.ResolvedRingStart(), "revisited");
   options.ring_start = "since_last_closing";  // an explicit choice stands
