@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "eval/loops/ground_truth_loops.h"
+#include "eval/loops/ground_truth_queries.h"
 #include "eval/loops/loop_metrics.h"
 #include "slam/io/dataset.h"
 
@@ -15,6 +16,7 @@ struct LoopEvaluation {
   std::vector<LabelledCandidate> candidates;
   std::vector<DetectorMetrics> detectors;  // per detector by name, then "all"
   std::set<int> gt_query_frames;           // the recall denominator's frames
+  std::vector<GroundTruthQuery> gt_queries;  // the sampled ones with their best partner (gt_queries.csv)
 };
 
 // The overlap matrix of the sampled frames (options.frame_step), the ground-truth loops, each

@@ -66,6 +66,7 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
   const std::vector<LoopCandidate> candidates = ReadLoopsFile(loops_file, dataset.num_frames());
   const LoopEvaluation evaluation = EvaluateLoops(dataset, candidates, options);
   io::WriteFileAtomic(out_dir / "candidates.csv", LabelledCandidatesCsv(evaluation.candidates));
+  io::WriteFileAtomic(out_dir / "gt_queries.csv", GroundTruthQueriesCsv(evaluation.gt_queries));
   nlohmann::json json;
   json["loops"] = nlohmann::json::object();
   nlohmann::json plot_list = nlohmann::json::array();

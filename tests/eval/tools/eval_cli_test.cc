@@ -165,6 +165,30 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   EXPECT_EQ((first_correct == '1') + (second_correct == '1'), 1);  // precision 0.5
   const std::string& correct_row = first_correct == '1' ? rows[1] : rows[2];
   EXPECT_GE(overlap_of(correct_row), 0.3);
+  // Every ground-truth query frame with its best partner; the one found is marked.
+  std::istringstream queries_csv(Slurp(out / "gt_queries.csv"));
+  std::vector<std::string> queries;
+  for (std::string line; std::getline(queries_csv, line);) queries.push_back(line);
+  ASSERT_EQ(queries.size(), 27u);  // header + the 26 ground-truth query frames
+  EXPECT_EQ(queries[0], "frame,best_match_frame,best_overlap,partners,detected,accepted");
+  const std::string correct_query = correct_row.substr(0, correct_row.find(','));
+  int found = 0;
+  for (size_t k = 1; k < queries.size(); ++k) {
+    std::vector<std::string> fields;
+    std::stringstream row(queries[k]);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    ASSERT_EQ(fields.size(), 6u) << queries[k];
+    EXPECT_GE(std::stod(fields[2]), 0.3) << queries[k];  // its best partner is a loop
+    EXPECT_GE(std::stoi(fields[3]), 1) << queries[k];
+    EXPECT_LT(std::stoi(fields[1]), std::stoi(fields[0])) << queries[k];
+    if (fields[5] == "1") {
+      ++found;
+      EXPECT_EQ(fields[0], correct_query);
+      EXPECT_EQ(fields[4], "1");
+      EXPECT_GE(std::stod(fields[2]) + 1e-4, overlap_of(correct_row));
+    }
+  }
+  EXPECT_EQ(found, 1);
   const std::string report = Slurp(out / "report.md");
   for (const char* link : {"plots/trajectory_se3_trajectory_xy.png", "plots/trajectory_lap_errors.png", "plots/pr_vote.png",
                            "plots/gt_overlap.png"}) {
