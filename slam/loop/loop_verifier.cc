@@ -32,6 +32,7 @@ void VerifyOptions::Check() const {
   if (guided_pyramid_levels < 1 || guided_pyramid_levels > 6) fail("guided_pyramid_levels", "a level count in [1, 6]");
   if (!(guided_max_offset_px > 0)) fail("guided_max_offset_px", "a distance > 0");
   if (!(guided_max_forward_backward_px > 0)) fail("guided_max_forward_backward_px", "a distance > 0");
+  guided_ncc_options.Check();
 }
 
 odometry::PoseRansacOptions VerifyOptions::PoseOptions() const {
@@ -64,6 +65,11 @@ VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string&
   fields.Read("guided_pyramid_levels", &options.guided_pyramid_levels);
   fields.Read("guided_max_offset_px", &options.guided_max_offset_px);
   fields.Read("guided_max_forward_backward_px", &options.guided_max_forward_backward_px);
+  fields.Read("guided_ncc", &options.guided_ncc);
+  fields.Read("guided_ncc_window_px", &options.guided_ncc_options.window_px);
+  fields.Read("guided_ncc_search_px", &options.guided_ncc_options.search_radius_px);
+  fields.Read("guided_ncc_min_score", &options.guided_ncc_options.min_score);
+  fields.Read("guided_ncc_max_scale", &options.guided_ncc_options.max_scale);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
   return options;
@@ -85,7 +91,12 @@ nlohmann::json ToJson(const VerifyOptions& o) {
           {"guided_window_px", o.guided_window_px},
           {"guided_pyramid_levels", o.guided_pyramid_levels},
           {"guided_max_offset_px", o.guided_max_offset_px},
-          {"guided_max_forward_backward_px", o.guided_max_forward_backward_px}};
+          {"guided_max_forward_backward_px", o.guided_max_forward_backward_px},
+          {"guided_ncc", o.guided_ncc},
+          {"guided_ncc_window_px", o.guided_ncc_options.window_px},
+          {"guided_ncc_search_px", o.guided_ncc_options.search_radius_px},
+          {"guided_ncc_min_score", o.guided_ncc_options.min_score},
+          {"guided_ncc_max_scale", o.guided_ncc_options.max_scale}};
 }
 
 const odometry::Landmark* FindLandmark(const odometry::GlobalMap& map, std::int64_t id) {
@@ -138,7 +149,17 @@ VerifyResult LoopVerifier::Verify(const cv::Mat& current_left, const odometry::K
   guided.num_matches += result.num_matches;
   // The better of the two: accepted beats rejected, then more inliers.
   const bool better = guided.success != result.success ? guided.success : guided.num_inliers > result.num_inliers;
-  return better ? guided : result;
+  VerifyResult chosen = better ? guided : result;
+  if (chosen.success || !options_.guided_ncc) return chosen;
+  // Only where both failed, so that every loop they verify stays as it was.
+  VerifyResult searched =
+      VerifyMatches(GuidedNccMatches(current_left, keyframe, map, camera_, predict_from, options_.guided_ncc_options),
+                    keyframe, map, world_from_cam_prior, stream);
+  if (!searched.success) return chosen;
+  searched.guided = true;
+  searched.searched = true;
+  searched.num_matches += chosen.num_matches;
+  return searched;
 }
 
 std::vector<PointMatch> LoopVerifier::GuidedMatches(const cv::Mat& current_left, const odometry::Keyframe& keyframe,

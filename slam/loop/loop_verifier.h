@@ -15,6 +15,7 @@
 #include "slam/geometry/pinhole_camera.h"
 #include "slam/geometry/rigid3.h"
 #include "slam/loop/corner_matcher.h"
+#include "slam/loop/guided_ncc.h"
 #include "slam/loop/match_types.h"
 #include "slam/odometry/map.h"
 #include "slam/odometry/pose_ransac.h"
@@ -68,6 +69,14 @@ struct VerifyOptions {
   // Forward-backward check of each guided track (px).
   double guided_max_forward_backward_px = 1.0;
 
+  // Scale-compensated guided search (guided_ncc.h), when neither the corner matcher nor the
+  // guided KLT verified: each landmark's keyframe patch, resampled by its predicted scale
+  // change, is searched by NCC around its projection from the same pose. Guided KLT follows a
+  // translation-only window and loses landmarks seen from much nearer or farther; this does not,
+  // so it verifies the revisits that come back at another distance. false = off.
+  bool guided_ncc = true;
+  GuidedNccOptions guided_ncc_options;  // keys guided_ncc_window_px, _search_px, _min_score, _max_scale
+
   // InputError naming the field for a value out of range.
   void Check() const;
   odometry::PoseRansacOptions PoseOptions() const;
@@ -84,7 +93,8 @@ struct VerifyResult {
   int num_matches = 0;          // corner matcher correspondences
   int num_correspondences = 0;  // of them, keyframe corners that are landmarks (2-D/3-D pairs)
   int num_inliers = 0;          // RANSAC inliers
-  bool guided = false;          // the pose came from the guided stage
+  bool guided = false;          // the pose came from a guided stage (KLT or the NCC search)
+  bool searched = false;        // ... from the guided NCC search (guided_ncc.h)
   double inlier_ratio = 0;
   double rms_px = 0;
   geometry::Rigid3d world_from_cam;  // (R_b, t_b) as a pose, valid when RANSAC found consensus

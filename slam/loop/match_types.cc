@@ -14,6 +14,8 @@ const char* OriginName(MatchOrigin origin) {
       return "grow";
     case MatchOrigin::kSift:
       return "sift";
+    case MatchOrigin::kGuided:
+      return "guided";
   }
   return "unknown";
 }

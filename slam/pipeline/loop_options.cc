@@ -22,6 +22,9 @@ void LoopOptions::Check() const {
   if (min_frames_between_closings < 1) fail("min_frames_between_closings", "at least 1");
   if (!(max_jump_m >= 0)) fail("max_jump_m", "a distance >= 0");
   if (!(min_view_overlap >= 0 && min_view_overlap <= 1)) fail("min_view_overlap", "a fraction in [0, 1]");
+  if (!(min_view_overlap_searched >= 0 && min_view_overlap_searched <= 1)) {
+    fail("min_view_overlap_searched", "a fraction in [0, 1]");
+  }
   if (!(max_jump_per_m >= 0)) fail("max_jump_per_m", "a ratio >= 0");
   if (!(max_turn_deg >= 0)) fail("max_turn_deg", "an angle >= 0");
   if (!(max_turn_per_m_deg >= 0)) fail("max_turn_per_m_deg", "an angle per metre >= 0");
@@ -67,6 +70,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("max_turn_per_m_deg", &options.max_turn_per_m_deg);
   fields.Read("require_consistent_pair", &options.require_consistent_pair);
   fields.Read("min_view_overlap", &options.min_view_overlap);
+  fields.Read("min_view_overlap_searched", &options.min_view_overlap_searched);
   fields.Read("consistency_m", &options.consistency_m);
   fields.Read("consistency_deg", &options.consistency_deg);
   fields.Read("consistency_window_frames", &options.consistency_window_frames);
@@ -102,6 +106,7 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"max_turn_per_m_deg", o.max_turn_per_m_deg},
           {"require_consistent_pair", o.require_consistent_pair},
           {"min_view_overlap", o.min_view_overlap},
+          {"min_view_overlap_searched", o.min_view_overlap_searched},
           {"consistency_m", o.consistency_m},
           {"consistency_deg", o.consistency_deg},
           {"consistency_window_frames", o.consistency_window_frames},

@@ -75,6 +75,14 @@ struct LoopOptions {
   // dataset calls a loop. The estimate has no occlusion test, so it runs high: +0.017 on average
   // (r = 0.989 against eval's, office 5 laps), hence 0.02 above eval's 0.3. 0 = off.
   double min_view_overlap = 0.32;
+  // ... and at least this much when the loop pose came from the guided NCC search
+  // (loop.verify.guided_ncc): that search looks only near the odometry's projections, and smooth
+  // texture correlates somewhere in most windows, so a pose near the prior gathers chance inliers
+  // more easily than one from the matcher's prior-free matches. It is there for revisits that
+  // come back at another distance with a large overlap (0.5-1.0 on the office's reversed lap and
+  // exit leg); on the office 5 laps its two loops at an estimated 0.35 were 0.29 by eval's
+  // measure. 0 = the same bound as the others.
+  double min_view_overlap_searched = 0.45;
   double consistency_m = 0.05;
   double consistency_deg = 1.0;
   // The loop it must agree with may be up to this many voting frames back (1 = the previous one):

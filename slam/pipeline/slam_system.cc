@@ -120,14 +120,17 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
                 std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
     return a;
   }
-  if (options_.loop.min_view_overlap > 0) {
+  const double min_view_overlap = a.verified.searched
+                                      ? std::max(options_.loop.min_view_overlap, options_.loop.min_view_overlap_searched)
+                                      : options_.loop.min_view_overlap;
+  if (min_view_overlap > 0) {
     const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
     a.view_overlap = loop::OverlapFromGridDepth(CurrentGridDepth(left, right, grid_depth), rig_.camera,
                                                 keyframe_from_current, loop::ViewOverlapOptions{})
                          .overlap;
-    if (a.view_overlap < options_.loop.min_view_overlap) {
-      a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " +
-                  std::to_string(options_.loop.min_view_overlap);
+    if (a.view_overlap < min_view_overlap) {
+      a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " + std::to_string(min_view_overlap) +
+                  (a.verified.searched ? " (guided NCC search)" : "");
       return a;
     }
   }

@@ -51,6 +51,10 @@ TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
   EXPECT_NE(ErrorOf({{"loop", {{"consistency_m", -1.0}}}}).find("loop.consistency_m"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"nearest_views", 0}}}}).find("loop.nearest_views"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap", 1.5}}}}).find("loop.min_view_overlap"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap_searched", -0.1}}}}).find("loop.min_view_overlap_searched"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"verify", {{"guided_ncc_search_px", 1}}}}}}).find("loop.verify.guided_ncc_search_px"),
+            std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"overlap_views", -1}}}}).find("loop.overlap_views"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"overlap_views_separation_s", -0.5}}}}).find("loop.overlap_views_separation_s"),
             std::string::npos);

@@ -1,0 +1,116 @@
+#include "slam/loop/guided_ncc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "slam/io/error.h"
+#include "slam/loop/loop_verifier.h"
+
+namespace loopbench::loop {
+namespace {
+
+constexpr int kMaxLevel = 3;  // the keyframe pyramid's levels above the image: down to 1/8
+
+// Bilinear sample of a float image at (x, y), clamped to the border.
+float Sample(const cv::Mat& image, double x, double y) {
+  x = std::clamp(x, 0.0, image.cols - 1.0);
+  y = std::clamp(y, 0.0, image.rows - 1.0);
+  // Images here are at least 16 x 16 (the pyramid stops there).
+  const int x0 = std::min(static_cast<int>(x), image.cols - 2), y0 = std::min(static_cast<int>(y), image.rows - 2);
+  const int x1 = x0 + 1, y1 = y0 + 1;
+  const double fx = x - x0, fy = y - y0;
+  const float* r0 = image.ptr<float>(y0);
+  const float* r1 = image.ptr<float>(y1);
+  return static_cast<float>((1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]));
+}
+
+// Offset of a parabola's vertex through (-1, a), (0, b), (1, c), within [-0.5, 0.5].
+double PeakOffset(double a, double b, double c) {
+  const double denominator = a - 2 * b + c;
+  if (!(denominator < 0)) return 0;
+  return std::clamp(0.5 * (a - c) / denominator, -0.5, 0.5);
+}
+
+}  // namespace
+
+void GuidedNccOptions::Check() const {
+  auto fail = [](const char* field, const std::string& expected) {
+    throw InputError("options", std::string("loop.verify.") + field, "expected " + expected);
+  };
+  if (window_px < 5 || window_px % 2 == 0 || window_px > 31) fail("guided_ncc_window_px", "an odd size in [5, 31]");
+  if (search_radius_px < 2 || search_radius_px > 64) fail("guided_ncc_search_px", "a radius in [2, 64]");
+  if (!(min_score > 0 && min_score < 1)) fail("guided_ncc_min_score", "a score in (0, 1)");
+  if (!(max_scale >= 1)) fail("guided_ncc_max_scale", "a ratio >= 1");
+}
+
+std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odometry::Keyframe& keyframe,
+                                         const odometry::GlobalMap& map, const geometry::PinholeCamera& camera,
+                                         const geometry::Rigid3d& world_from_cam, const GuidedNccOptions& options) {
+  LB_CHECK(current_left.type() == CV_8UC1 && keyframe.left.type() == CV_8UC1, "expected 8-bit grey images");
+  LB_CHECK(keyframe.landmark_ids.size() == keyframe.corners_px.size(), "keyframe arrays out of step");
+  std::vector<PointMatch> matches;
+  // The keyframe's pyramid, so that a template shrunk by the scale is sampled from a level
+  // smoothed for it (pixel x of level l is x / 2^l of level 0, as pyrDown keeps the even pixels).
+  std::vector<cv::Mat> pyramid(1);
+  keyframe.left.convertTo(pyramid[0], CV_32F);
+  for (int l = 1; l <= kMaxLevel && pyramid.back().cols >= 16 && pyramid.back().rows >= 16; ++l) {
+    cv::Mat next;
+    cv::pyrDown(pyramid.back(), next);
+    pyramid.push_back(next);
+  }
+  cv::Mat current;
+  current_left.convertTo(current, CV_32F);
+  const int half = options.window_px / 2, radius = options.search_radius_px;
+  const geometry::Rigid3d cam_from_world = world_from_cam.Inverse();
+  const geometry::Rigid3d keyframe_from_world = keyframe.world_from_cam.Inverse();
+  cv::Mat templ(options.window_px, options.window_px, CV_32F), scores;
+  for (size_t c = 0; c < keyframe.landmark_ids.size(); ++c) {
+    const odometry::Landmark* landmark = FindLandmark(map, keyframe.landmark_ids[c]);
+    if (landmark == nullptr) continue;
+    const Eigen::Vector3d in_current = cam_from_world * landmark->point_in_world;
+    const Eigen::Vector3d in_keyframe = keyframe_from_world * landmark->point_in_world;
+    if (!(in_current.z() > 0.05) || !(in_keyframe.z() > 0.05)) continue;
+    const auto px = camera.Project(in_current);
+    if (!px) continue;
+    // The search window must lie inside the current image.
+    const int cx = static_cast<int>(std::lround(px->x())), cy = static_cast<int>(std::lround(px->y()));
+    if (cx - radius - half < 0 || cy - radius - half < 0 || cx + radius + half >= current.cols ||
+        cy + radius + half >= current.rows) {
+      continue;
+    }
+    // Size in the current image over size in the keyframe image.
+    const double scale = in_keyframe.z() / in_current.z();
+    if (scale > options.max_scale || scale < 1 / options.max_scale) continue;
+    // A template pixel is 1 / scale keyframe pixels; on level l, 1 / (scale 2^l), kept >= 1.
+    const int level = std::clamp(scale < 1 ? static_cast<int>(std::floor(std::log2(1 / scale))) : 0, 0,
+                                 static_cast<int>(pyramid.size()) - 1);
+    const double level_scale = std::ldexp(1.0, -level), step = level_scale / scale;
+    const cv::Point2f& corner = keyframe.corners_px[c];
+    for (int v = 0; v < options.window_px; ++v) {
+      float* row = templ.ptr<float>(v);
+      for (int u = 0; u < options.window_px; ++u) {
+        row[u] = Sample(pyramid[static_cast<size_t>(level)], corner.x * level_scale + (u - half) * step,
+                        corner.y * level_scale + (v - half) * step);
+      }
+    }
+    const cv::Rect search(cx - radius - half, cy - radius - half, 2 * (radius + half) + 1, 2 * (radius + half) + 1);
+    cv::matchTemplate(current(search), templ, scores, cv::TM_CCOEFF_NORMED);
+    double best = 0;
+    cv::Point at;
+    cv::minMaxLoc(scores, nullptr, &best, nullptr, &at);
+    if (!(best >= options.min_score)) continue;
+    // A peak on the border of the search may be the slope of one outside it.
+    if (at.x == 0 || at.y == 0 || at.x == scores.cols - 1 || at.y == scores.rows - 1) continue;
+    const double dx = PeakOffset(scores.at<float>(at.y, at.x - 1), scores.at<float>(at.y, at.x),
+                                 scores.at<float>(at.y, at.x + 1));
+    const double dy = PeakOffset(scores.at<float>(at.y - 1, at.x), scores.at<float>(at.y, at.x),
+                                 scores.at<float>(at.y + 1, at.x));
+    const cv::Point2f in_image(static_cast<float>(search.x + at.x + half + dx), static_cast<float>(search.y + at.y + half + dy));
+    matches.push_back({corner, in_image, MatchOrigin::kGuided});
+  }
+  return matches;
+}
+
+}  // namespace loopbench::loop
