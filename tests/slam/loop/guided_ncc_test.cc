@@ -12,25 +12,13 @@ namespace {
 
 constexpr double kDepthM = 4.0;
 
-struct Scene {
-  odometry::GlobalMap map;
-  geometry::Rigid3d world_from_current;
-  geometry::Rigid3d keyframe_from_current;
-  cv::Mat current;
-};
+using Scene = testing::PlaneRevisit;
 
-// The keyframe's plane seen from `keyframe_from_current` (forward > 0: nearer, so larger).
+// The keyframe's plane seen from a view change (forward > 0: nearer, so larger).
 Scene MakeScene(double yaw_deg, double side_m, double forward_m) {
-  Scene scene;
-  std::int64_t next_id = 0;
   const geometry::Rigid3d world_from_keyframe(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())),
                                               Eigen::Vector3d(0.5, 0.1, -2));
-  testing::AddPlaneKeyframe(&scene.map, 0, world_from_keyframe, 11, kDepthM, &next_id);
-  scene.keyframe_from_current = testing::SmallViewChange(yaw_deg, side_m, forward_m);
-  scene.world_from_current = world_from_keyframe * scene.keyframe_from_current;
-  scene.current = testing::Warp(scene.map.keyframes()[0].left,
-                                testing::PlaneHomography(scene.keyframe_from_current.Inverse(), kDepthM));
-  return scene;
+  return testing::MakePlaneRevisit(world_from_keyframe, 11, kDepthM, testing::SmallViewChange(yaw_deg, side_m, forward_m));
 }
 
 // The true pixel in the current image of a keyframe pixel (the plane homography).

@@ -10,23 +10,12 @@ namespace {
 
 constexpr double kDepthM = 4.0;
 
-struct Scene {
-  odometry::GlobalMap map;
-  geometry::Rigid3d world_from_current;
-  cv::Mat current;
-};
+using Scene = testing::PlaneRevisit;
 
 Scene MakeScene() {
-  Scene scene;
-  std::int64_t next_id = 0;
   const geometry::Rigid3d world_from_keyframe(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())),
                                               Eigen::Vector3d(1, 0.2, -3));
-  testing::AddPlaneKeyframe(&scene.map, 0, world_from_keyframe, 5, kDepthM, &next_id);
-  const geometry::Rigid3d keyframe_from_current = testing::SmallViewChange(6, 0.3, 0.4);
-  scene.world_from_current = world_from_keyframe * keyframe_from_current;
-  scene.current = testing::Warp(scene.map.keyframes()[0].left,
-                                testing::PlaneHomography(keyframe_from_current.Inverse(), kDepthM));
-  return scene;
+  return testing::MakePlaneRevisit(world_from_keyframe, 5, kDepthM, testing::SmallViewChange(6, 0.3, 0.4));
 }
 
 TEST(LoopVerifier, RecoversTheRevisitPoseThroughTheCornerMatcher) {

@@ -60,4 +60,23 @@ inline geometry::Rigid3d SmallViewChange(double yaw_deg, double side_m, double f
   return geometry::Rigid3d(r, Eigen::Vector3d(side_m, 0, forward_m));  // keyframe_from_current
 }
 
+// One keyframe on the plane z = depth_m (its frame) and a revisit image of that plane from
+// keyframe_from_current, with the true poses.
+struct PlaneRevisit {
+  odometry::GlobalMap map;
+  geometry::Rigid3d world_from_current;
+  geometry::Rigid3d keyframe_from_current;
+  cv::Mat current;
+};
+inline PlaneRevisit MakePlaneRevisit(const geometry::Rigid3d& world_from_keyframe, std::uint64_t seed, double depth_m,
+                                     const geometry::Rigid3d& keyframe_from_current) {
+  PlaneRevisit scene;
+  std::int64_t next_id = 0;
+  AddPlaneKeyframe(&scene.map, 0, world_from_keyframe, seed, depth_m, &next_id);
+  scene.keyframe_from_current = keyframe_from_current;
+  scene.world_from_current = world_from_keyframe * keyframe_from_current;
+  scene.current = Warp(scene.map.keyframes()[0].left, PlaneHomography(keyframe_from_current.Inverse(), depth_m));
+  return scene;
+}
+
 }  // namespace loopbench::loop::testing
