@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <vector>
 
 #include "slam/io/error.h"
 #include "slam/loop/loop_verifier.h"
@@ -33,6 +34,40 @@ double PeakOffset(double a, double b, double c) {
   return std::clamp(0.5 * (a - c) / denominator, -0.5, 0.5);
 }
 
+// NCC (zero-mean, normalised: TM_CCOEFF_NORMED's measure) of `templ` (side w) at every position
+// of `region` (side w + 2 r) into scores ((2 r + 1)^2, row-major). Written out rather than
+// cv::matchTemplate so that the scores are the same whatever OpenCV's threads and build do.
+void NccSearch(const std::vector<double>& templ, int w, const cv::Mat& region, int r, std::vector<double>* scores) {
+  const int n = w * w, side = 2 * r + 1;
+  double t_sum = 0, t_sq = 0;
+  for (const double v : templ) {
+    t_sum += v;
+    t_sq += v * v;
+  }
+  const double t_var = t_sq - t_sum * t_sum / n;
+  scores->assign(static_cast<size_t>(side * side), -1.0);
+  if (!(t_var > 1e-9)) return;  // a flat template matches nothing
+  const double t_mean = t_sum / n, t_norm = std::sqrt(t_var);
+  std::vector<double> centred(templ.size());
+  for (size_t k = 0; k < templ.size(); ++k) centred[k] = (templ[k] - t_mean) / t_norm;
+  for (int oy = 0; oy < side; ++oy) {
+    for (int ox = 0; ox < side; ++ox) {
+      double cross = 0, sum = 0, sq = 0;
+      for (int v = 0; v < w; ++v) {
+        const float* row = region.ptr<float>(oy + v) + ox;
+        const double* t = centred.data() + static_cast<size_t>(v) * w;
+        for (int u = 0; u < w; ++u) {
+          cross += t[u] * row[u];
+          sum += row[u];
+          sq += static_cast<double>(row[u]) * row[u];
+        }
+      }
+      const double var = sq - sum * sum / n;
+      if (var > 1e-9) (*scores)[static_cast<size_t>(oy * side + ox)] = cross / std::sqrt(var);
+    }
+  }
+}
+
 }  // namespace
 
 void GuidedNccOptions::Check() const {
@@ -51,6 +86,7 @@ std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odom
   LB_CHECK(current_left.type() == CV_8UC1 && keyframe.left.type() == CV_8UC1, "expected 8-bit grey images");
   LB_CHECK(keyframe.landmark_ids.size() == keyframe.corners_px.size(), "keyframe arrays out of step");
   std::vector<PointMatch> matches;
+  if (current_left.empty() || keyframe.left.empty()) return matches;
   // The keyframe's pyramid, so that a template shrunk by the scale is sampled from a level
   // smoothed for it (pixel x of level l is x / 2^l of level 0, as pyrDown keeps the even pixels).
   std::vector<cv::Mat> pyramid(1);
@@ -65,7 +101,8 @@ std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odom
   const int half = options.window_px / 2, radius = options.search_radius_px;
   const geometry::Rigid3d cam_from_world = world_from_cam.Inverse();
   const geometry::Rigid3d keyframe_from_world = keyframe.world_from_cam.Inverse();
-  cv::Mat templ(options.window_px, options.window_px, CV_32F), scores;
+  const int side = 2 * radius + 1;
+  std::vector<double> templ(static_cast<size_t>(options.window_px * options.window_px)), scores;
   for (size_t c = 0; c < keyframe.landmark_ids.size(); ++c) {
     const odometry::Landmark* landmark = FindLandmark(map, keyframe.landmark_ids[c]);
     if (landmark == nullptr) continue;
@@ -89,24 +126,24 @@ std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odom
     const double level_scale = std::ldexp(1.0, -level), step = level_scale / scale;
     const cv::Point2f& corner = keyframe.corners_px[c];
     for (int v = 0; v < options.window_px; ++v) {
-      float* row = templ.ptr<float>(v);
       for (int u = 0; u < options.window_px; ++u) {
-        row[u] = Sample(pyramid[static_cast<size_t>(level)], corner.x * level_scale + (u - half) * step,
-                        corner.y * level_scale + (v - half) * step);
+        templ[static_cast<size_t>(v * options.window_px + u)] =
+            Sample(pyramid[static_cast<size_t>(level)], corner.x * level_scale + (u - half) * step,
+                   corner.y * level_scale + (v - half) * step);
       }
     }
     const cv::Rect search(cx - radius - half, cy - radius - half, 2 * (radius + half) + 1, 2 * (radius + half) + 1);
-    cv::matchTemplate(current(search), templ, scores, cv::TM_CCOEFF_NORMED);
-    double best = 0;
-    cv::Point at;
-    cv::minMaxLoc(scores, nullptr, &best, nullptr, &at);
+    NccSearch(templ, options.window_px, current(search), radius, &scores);
+    // The best score, the first in row-major order on ties.
+    const size_t best_index = static_cast<size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+    const double best = scores[best_index];
     if (!(best >= options.min_score)) continue;
+    const cv::Point at(static_cast<int>(best_index) % side, static_cast<int>(best_index) / side);
     // A peak on the border of the search may be the slope of one outside it.
-    if (at.x == 0 || at.y == 0 || at.x == scores.cols - 1 || at.y == scores.rows - 1) continue;
-    const double dx = PeakOffset(scores.at<float>(at.y, at.x - 1), scores.at<float>(at.y, at.x),
-                                 scores.at<float>(at.y, at.x + 1));
-    const double dy = PeakOffset(scores.at<float>(at.y - 1, at.x), scores.at<float>(at.y, at.x),
-                                 scores.at<float>(at.y + 1, at.x));
+    if (at.x == 0 || at.y == 0 || at.x == side - 1 || at.y == side - 1) continue;
+    auto score = [&](int x, int y) { return scores[static_cast<size_t>(y * side + x)]; };
+    const double dx = PeakOffset(score(at.x - 1, at.y), best, score(at.x + 1, at.y));
+    const double dy = PeakOffset(score(at.x, at.y - 1), best, score(at.x, at.y + 1));
     const cv::Point2f in_image(static_cast<float>(search.x + at.x + half + dx), static_cast<float>(search.y + at.y + half + dy));
     matches.push_back({corner, in_image, MatchOrigin::kGuided});
   }

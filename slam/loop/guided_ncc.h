@@ -29,7 +29,7 @@ struct GuidedNccOptions {
   // The search covers the projection +- this (px): the prior's pose error (a few centimetres and
   // a degree at 1-4 m) moves a projection by up to about ten pixels at 320 x 240.
   int search_radius_px = 12;
-  // Lowest NCC of a match (TM_CCOEFF_NORMED).
+  // Lowest NCC of a match (zero-mean, normalised).
   double min_score = 0.8;
   // Predicted scales (current over keyframe) outside [1 / max_scale, max_scale] are skipped.
   double max_scale = 4.0;
