@@ -30,6 +30,9 @@ struct LoopCandidate {
   // Overlap(query, keyframe) estimated from the query's stereo and the loop pose (LoopOptions::
   // min_view_overlap); -1 when not estimated (verification failed, or the test is off).
   double view_overlap = -1;
+  // Which stage of the verifier gave the loop pose: "matcher", "guided_klt" or "guided_ncc"
+  // (empty when no stage reached a pose).
+  std::string verified_by;
   geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
 };
 

@@ -192,6 +192,9 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   candidate.rotation_jump_deg = verified.rotation_jump_deg;
   candidate.world_from_cam_loop = verified.world_from_cam;
   candidate.view_overlap = chosen.view_overlap;
+  if (verified.num_inliers > 0) {
+    candidate.verified_by = verified.searched ? "guided_ncc" : verified.guided ? "guided_klt" : "matcher";
+  }
   candidate.accepted = chosen.acceptable;
   const geometry::Rigid3d correction = verified.world_from_cam * world_from_cam_vo.Inverse();
   if (candidate.accepted && options_.loop.require_consistent_pair) {

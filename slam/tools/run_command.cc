@@ -213,7 +213,8 @@ int Run(const RunArgs& args) {
       details.push_back({{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"match_keyframe", c.match_keyframe},
                          {"votes", c.votes}, {"correspondences", c.correspondences}, {"inliers", c.inliers},
                          {"rms_px", c.rms_px}, {"position_jump_m", c.position_jump_m},
-                         {"rotation_jump_deg", c.rotation_jump_deg}, {"view_overlap", c.view_overlap}, {"accepted", c.accepted}, {"message", c.message},
+                         {"rotation_jump_deg", c.rotation_jump_deg}, {"view_overlap", c.view_overlap}, {"verified_by", c.verified_by},
+                         {"accepted", c.accepted}, {"message", c.message},
                          {"world_from_cam_loop", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}}});
     }
     io::WriteJsonFileAtomic(out / "loop_candidates.json", {{"schema", "loopbench.loop_candidates/1"},
