@@ -115,7 +115,17 @@ TEST(SlamCli, RunWritesTheRunFolder) {
   const auto loops = io::ReadJsonFile(run / "loops.json");
   EXPECT_EQ(loops["schema"], "loopbench.loops/1");
   for (const auto& c : loops["candidates"]) EXPECT_FALSE(c["accepted"].get<bool>());
-  EXPECT_EQ(io::ReadJsonFile(run / "loop_candidates.json")["candidates"].size(), loops["candidates"].size());
+  const auto details = io::ReadJsonFile(run / "loop_candidates.json")["candidates"];
+  EXPECT_EQ(details.size(), loops["candidates"].size());
+  // The stage that gave a loop pose is named exactly when one was reached.
+  for (const auto& c : details) {
+    const std::string stage = c.at("verified_by").get<std::string>();
+    if (c.at("inliers").get<int>() > 0) {
+      EXPECT_TRUE(stage == "matcher" || stage == "guided_klt" || stage == "guided_ncc") << stage;
+    } else {
+      EXPECT_EQ(stage, "");
+    }
+  }
   EXPECT_EQ(info["loops"]["closings"], 0);
   EXPECT_TRUE(info["timings"].contains("verify"));
 }
