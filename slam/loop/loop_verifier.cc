@@ -33,6 +33,7 @@ void VerifyOptions::Check() const {
   if (!(guided_max_offset_px > 0)) fail("guided_max_offset_px", "a distance > 0");
   if (!(guided_max_forward_backward_px > 0)) fail("guided_max_forward_backward_px", "a distance > 0");
   guided_ncc_options.Check();
+  if (guided_ncc_min_inliers < 4) fail("guided_ncc_min_inliers", "at least 4");
 }
 
 odometry::PoseRansacOptions VerifyOptions::PoseOptions() const {
@@ -70,6 +71,7 @@ VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string&
   fields.Read("guided_ncc_search_px", &options.guided_ncc_options.search_radius_px);
   fields.Read("guided_ncc_min_score", &options.guided_ncc_options.min_score);
   fields.Read("guided_ncc_max_scale", &options.guided_ncc_options.max_scale);
+  fields.Read("guided_ncc_min_inliers", &options.guided_ncc_min_inliers);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
   return options;
@@ -96,7 +98,8 @@ nlohmann::json ToJson(const VerifyOptions& o) {
           {"guided_ncc_window_px", o.guided_ncc_options.window_px},
           {"guided_ncc_search_px", o.guided_ncc_options.search_radius_px},
           {"guided_ncc_min_score", o.guided_ncc_options.min_score},
-          {"guided_ncc_max_scale", o.guided_ncc_options.max_scale}};
+          {"guided_ncc_max_scale", o.guided_ncc_options.max_scale},
+          {"guided_ncc_min_inliers", o.guided_ncc_min_inliers}};
 }
 
 const odometry::Landmark* FindLandmark(const odometry::GlobalMap& map, std::int64_t id) {
@@ -156,6 +159,10 @@ VerifyResult LoopVerifier::Verify(const cv::Mat& current_left, const odometry::K
       VerifyMatches(GuidedNccMatches(current_left, keyframe, map, camera_, predict_from, options_.guided_ncc_options),
                     keyframe, map, world_from_cam_prior, stream);
   if (!searched.success) return chosen;
+  if (searched.num_inliers < std::max(options_.min_inliers, options_.guided_ncc_min_inliers)) {
+    chosen.message = "guided NCC search: " + std::to_string(searched.num_inliers) + " inliers < guided_ncc_min_inliers";
+    return chosen;
+  }
   searched.guided = true;
   searched.searched = true;
   searched.num_matches += chosen.num_matches;

@@ -76,6 +76,11 @@ struct VerifyOptions {
   // so it verifies the revisits that come back at another distance. false = off.
   bool guided_ncc = true;
   GuidedNccOptions guided_ncc_options;  // keys guided_ncc_window_px, _search_px, _min_score, _max_scale
+  // Its pose needs this many inliers (min_inliers if that is more): the search looks only near
+  // the prior's projections, and smooth texture correlates somewhere in most windows, so a pose
+  // near the prior gathers chance inliers more easily than one from the matcher's prior-free
+  // matches. On the office 5 laps with constrained closing, a loop of 22 inliers was false.
+  int guided_ncc_min_inliers = 30;
 
   // InputError naming the field for a value out of range.
   void Check() const;
