@@ -144,8 +144,8 @@ def main():
         corners = detect_corners(ds.left(q["frame"]))
         count = shared_corners(corners, lambda u: table1.project_truth(ds, q["frame"], q["best_match_frame"], u))
         rows.append(dict(q, shared_corners=count))
-        if len(ds._depth) > 64:  # the reader caches every depth map it reads
-            ds._depth.clear()
+        if n % 64 == 63:  # the reader caches every depth map it reads
+            ds.forget_depths()
         if progress and (n % 20 == 0 or n + 1 == len(queries)):
             rate = (n + 1) / max(time.time() - start, 1e-9)
             print("\r%d/%d query frames, %.1f/s, %.0f s left   " % (n + 1, len(queries), rate, (len(queries) - n - 1) / rate),

@@ -53,6 +53,10 @@ class Dataset:
     def left(self, i):
         return os.path.join(self.folder, "left", "%06d.png" % i)
 
+    def forget_depths(self):
+        """Drops the cached depth maps (a long pass over many frames would hold them all)."""
+        self._depth.clear()
+
     def depth(self, i):
         if i not in self._depth:
             d = read_depth_exr(os.path.join(self.folder, "depth", "%06d.exr" % i)).astype(np.float64)

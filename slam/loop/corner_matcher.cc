@@ -95,10 +95,7 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
                                 2 * half + 1) &
                        cv::Rect(0, 0, grey_a.cols, grey_a.rows);
   if (roi.width < options.klt_window_px || roi.height < options.klt_window_px) return tracks;
-  // The patches, pyramids and track buffers are kept per thread: growth calls this for every
-  // cell, mostly with the same patch size, and fresh buffers cost more than these small tracks.
-  thread_local cv::Mat patch_a, patch_b;
-  grey_a(roi).copyTo(patch_a);
+  const cv::Mat patch_a = grey_a(roi).clone();
   const cv::Point2d offset(roi.x, roi.y);
 
   const double scale = circle_b.radius_px / circle_a.radius_px;
@@ -107,21 +104,21 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
   const cv::Point2d t = circle_b.centre_px + cv::Point2d(c * (offset.x - circle_a.centre_px.x) - s * (offset.y - circle_a.centre_px.y),
                                                          s * (offset.x - circle_a.centre_px.x) + c * (offset.y - circle_a.centre_px.y));
   const cv::Matx23d patch_to_b(c, -s, t.x, s, c, t.y);
+  cv::Mat patch_b;
   cv::warpAffine(grey_b, patch_b, patch_to_b, roi.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
                  cv::Scalar(0));
 
-  thread_local std::vector<cv::Point2f> start, forward, backward;
-  start.clear();
+  std::vector<cv::Point2f> start, forward, backward;
   for (const int corner : corners) start.push_back(corners_a[static_cast<size_t>(corner)] - cv::Point2f(offset));
   forward = start;
   const cv::Size window(options.klt_window_px, options.klt_window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options.klt_max_iterations,
                                   options.klt_epsilon_px);
-  thread_local std::vector<uchar> status_forward, status_backward;
-  thread_local std::vector<float> error;
+  std::vector<uchar> status_forward, status_backward;
+  std::vector<float> error;
   // Both patches' pyramids once, for the forward and the backward pass (each pass would otherwise
   // build both again: on patches this small the pyramids cost more than the tracking).
-  thread_local std::vector<cv::Mat> pyramid_a, pyramid_b;
+  std::vector<cv::Mat> pyramid_a, pyramid_b;
   const int levels = std::min(cv::buildOpticalFlowPyramid(patch_a, pyramid_a, window, options.klt_pyramid_levels),
                               cv::buildOpticalFlowPyramid(patch_b, pyramid_b, window, options.klt_pyramid_levels));
   cv::calcOpticalFlowPyrLK(pyramid_a, pyramid_b, start, forward, status_forward, error, window, levels, criteria,
@@ -144,7 +141,7 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
         in_b.y > grey_b.rows - 1 - border_b) {
       continue;
     }
-    thread_local cv::Mat window_a, window_b;
+    cv::Mat window_a, window_b;
     cv::getRectSubPix(patch_a, ncc_size, start[k], window_a, CV_32F);
     cv::getRectSubPix(patch_b, ncc_size, p, window_b, CV_32F);
     if (WindowNcc(window_a, window_b) < options.klt_min_ncc) continue;

@@ -7,18 +7,20 @@
 #include <vector>
 
 #include "slam/io/error.h"
+#include "slam/loop/circle_descriptor.h"
 #include "slam/loop/loop_verifier.h"
 
 namespace loopbench::loop {
 namespace {
 
 constexpr int kMaxLevel = 3;  // the keyframe pyramid's levels above the image: down to 1/8
+constexpr int kMinLevelSidePx = 16;
 
 // Bilinear sample of a float image at (x, y), clamped to the border.
 float Sample(const cv::Mat& image, double x, double y) {
   x = std::clamp(x, 0.0, image.cols - 1.0);
   y = std::clamp(y, 0.0, image.rows - 1.0);
-  // Images here are at least 16 x 16 (the pyramid stops there).
+  // Images here are at least 2 x 2 (level 0 is the keyframe image; the others at least 16 px).
   const int x0 = std::min(static_cast<int>(x), image.cols - 2), y0 = std::min(static_cast<int>(y), image.rows - 2);
   const int x1 = x0 + 1, y1 = y0 + 1;
   const double fx = x - x0, fy = y - y0;
@@ -35,7 +37,7 @@ double PeakOffset(double a, double b, double c) {
 }
 
 // NCC (zero-mean, normalised: TM_CCOEFF_NORMED's measure) of `templ` (side w) at every position
-// of `region` (side w + 2 r) into scores ((2 r + 1)^2, row-major). Written out rather than
+// of `region` (8-bit, side w + 2 r) into scores ((2 r + 1)^2, row-major). Written out rather than
 // cv::matchTemplate so that the scores are the same whatever OpenCV's threads and build do.
 void NccSearch(const std::vector<double>& templ, int w, const cv::Mat& region, int r, std::vector<double>* scores) {
   const int n = w * w, side = 2 * r + 1;
@@ -54,12 +56,12 @@ void NccSearch(const std::vector<double>& templ, int w, const cv::Mat& region, i
     for (int ox = 0; ox < side; ++ox) {
       double cross = 0, sum = 0, sq = 0;
       for (int v = 0; v < w; ++v) {
-        const float* row = region.ptr<float>(oy + v) + ox;
+        const uchar* row = region.ptr<uchar>(oy + v) + ox;
         const double* t = centred.data() + static_cast<size_t>(v) * w;
         for (int u = 0; u < w; ++u) {
           cross += t[u] * row[u];
           sum += row[u];
-          sq += static_cast<double>(row[u]) * row[u];
+          sq += static_cast<double>(row[u]) * row[u];  // exact: the float image held the same values
         }
       }
       const double var = sq - sum * sum / n;
@@ -87,17 +89,9 @@ std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odom
   LB_CHECK(keyframe.landmark_ids.size() == keyframe.corners_px.size(), "keyframe arrays out of step");
   std::vector<PointMatch> matches;
   if (current_left.empty() || keyframe.left.empty()) return matches;
-  // The keyframe's pyramid, so that a template shrunk by the scale is sampled from a level
-  // smoothed for it (pixel x of level l is x / 2^l of level 0, as pyrDown keeps the even pixels).
-  std::vector<cv::Mat> pyramid(1);
-  keyframe.left.convertTo(pyramid[0], CV_32F);
-  for (int l = 1; l <= kMaxLevel && pyramid.back().cols >= 16 && pyramid.back().rows >= 16; ++l) {
-    cv::Mat next;
-    cv::pyrDown(pyramid.back(), next);
-    pyramid.push_back(next);
-  }
-  cv::Mat current;
-  current_left.convertTo(current, CV_32F);
+  // The keyframe's pyramid (the circle descriptor's), so that a template shrunk by the scale is
+  // sampled from a level smoothed for it (pixel x of level l is x / 2^l of level 0).
+  const std::vector<cv::Mat> pyramid = BuildPyramid(keyframe.left, kMaxLevel + 1, kMinLevelSidePx).levels;
   const int half = options.window_px / 2, radius = options.search_radius_px;
   const geometry::Rigid3d cam_from_world = world_from_cam.Inverse();
   const geometry::Rigid3d keyframe_from_world = keyframe.world_from_cam.Inverse();
@@ -113,8 +107,8 @@ std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odom
     if (!px) continue;
     // The search window must lie inside the current image.
     const int cx = static_cast<int>(std::lround(px->x())), cy = static_cast<int>(std::lround(px->y()));
-    if (cx - radius - half < 0 || cy - radius - half < 0 || cx + radius + half >= current.cols ||
-        cy + radius + half >= current.rows) {
+    if (cx - radius - half < 0 || cy - radius - half < 0 || cx + radius + half >= current_left.cols ||
+        cy + radius + half >= current_left.rows) {
       continue;
     }
     // Size in the current image over size in the keyframe image.
@@ -133,7 +127,7 @@ std::vector<PointMatch> GuidedNccMatches(const cv::Mat& current_left, const odom
       }
     }
     const cv::Rect search(cx - radius - half, cy - radius - half, 2 * (radius + half) + 1, 2 * (radius + half) + 1);
-    NccSearch(templ, options.window_px, current(search), radius, &scores);
+    NccSearch(templ, options.window_px, current_left(search), radius, &scores);
     // The best score, the first in row-major order on ties.
     const size_t best_index = static_cast<size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
     const double best = scores[best_index];

@@ -39,25 +39,20 @@ class TriplePrefilter {
   // forms, so it never rejects a triple that the exact tests accept.
   bool MayPass(const cv::Point2d& a2, const cv::Point2d& b2) const;
 
-  // MayPass for n thirds at once (coordinates of a2 and b2 as separate arrays): pass[i] is 1 when
-  // MayPass would return true, 0 otherwise. Branch-free, so that it vectorises (the verdicts are
+  // MayPass for n thirds at once (coordinates of a2 and b2 as separate arrays): pass[i] is 1 or 0
+  // (MayPass is the batch of one). Branch-free, so that it vectorises (the verdicts are
   // 64-bit like the coordinates: a byte per verdict kept the compiler from vectorising); the
   // search runs it over all neighbours of a trial, since nearly every trial fails on all of them.
   void MayPassBatch(const double* a2_x, const double* a2_y, const double* b2_x, const double* b2_y, size_t n,
                     std::int64_t* pass) const;
 
- private:
+  // One image's first two points: p0, p1 and the edge p1 - p0 with its squared length.
   struct Side {
-    cv::Point2d p0, p1, edge01;  // edge01 = p1 - p0
-    double edge01_sq = 0;
+    double p0x, p0y, p1x, p1y, ex, ey, edge_sq;
   };
-  // Twice the signed area C, the product of the squared side lengths, and the three dot products
-  // at x1, x2, x3 of the triangle (s.p0, s.p1, p2).
-  struct Triangle {
-    double cross = 0, sides_sq_product = 0;
-    double dot[3] = {0, 0, 0};
-  };
-  static Triangle Measure(const Side& side, const cv::Point2d& p2);
+
+ private:
+  static Side SideOf(const cv::Point2d& p0, const cv::Point2d& p1);
 
   Side a_, b_;
   double min_radius_sq_ = 0, max_radius_sq_ = 0, scale_sq_ = 1;
