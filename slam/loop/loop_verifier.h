@@ -79,8 +79,12 @@ struct VerifyOptions {
   // Its pose needs this many inliers (min_inliers if that is more): the search looks only near
   // the prior's projections, and smooth texture correlates somewhere in most windows, so a pose
   // near the prior gathers chance inliers more easily than one from the matcher's prior-free
-  // matches. On the office 5 laps with constrained closing, a loop of 22 inliers was false.
-  int guided_ncc_min_inliers = 30;
+  // matches. 20, the same as min_inliers, since the view overlap's occlusion test
+  // (pipeline LoopOptions::view_overlap_occlusion) rejects the one false loop it gave on the
+  // office 5 laps (22 inliers, constrained closing, a view into the next room through a door):
+  // recall of revisit frames at precision 1.0 88.0 % (render seed 1) and 84.8 % (seed 2), against
+  // 83.2 / 82.7 % with 30. Without that test, keep 30.
+  int guided_ncc_min_inliers = 20;
 
   // InputError naming the field for a value out of range.
   void Check() const;

@@ -26,9 +26,12 @@ struct OverlapViewsOptions {
 // Keyframes [0, newest_candidate] of `keyframes` ranked by predicted Overlap(current, keyframe)
 // (the current frame's `grid_depth` moved by keyframe_from_world * world_from_cam), largest
 // first, ties to the older keyframe; each chosen keyframe suppresses those within
-// min_separation_ns of it.
+// min_separation_ns of it. With `keyframe_grid_depths` (parallel to `keyframes`), the overlap
+// has the occlusion test of OverlapFromGridDepth, with `overlap_options`' tolerances.
 std::vector<int> LargestOverlapKeyframes(const std::vector<odometry::Keyframe>& keyframes, int newest_candidate,
                                          const GridDepth& grid_depth, const geometry::PinholeCamera& camera,
-                                         const geometry::Rigid3d& world_from_cam, const OverlapViewsOptions& options);
+                                         const geometry::Rigid3d& world_from_cam, const OverlapViewsOptions& options,
+                                         const std::vector<GridDepth>* keyframe_grid_depths = nullptr,
+                                         const ViewOverlapOptions& overlap_options = ViewOverlapOptions{});
 
 }  // namespace loopbench::loop

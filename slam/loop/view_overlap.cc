@@ -1,5 +1,8 @@
 #include "slam/loop/view_overlap.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "slam/geometry/pixel_grid.h"
 #include "slam/io/error.h"
 
@@ -8,6 +11,37 @@ namespace loopbench::loop {
 void ViewOverlapOptions::Check() const {
   if (grid_cols < 1 || grid_cols > 1024) throw InputError("options", "grid_cols", "expected 1..1024 samples");
   if (grid_rows < 1 || grid_rows > 1024) throw InputError("options", "grid_rows", "expected 1..1024 samples");
+  if (!(occlusion_tolerance_rel >= 0 && occlusion_tolerance_rel <= 10)) {
+    throw InputError("options", "occlusion_tolerance_rel", "expected a fraction of the depth in [0, 10]");
+  }
+  if (!(occlusion_tolerance_abs_m >= 0 && occlusion_tolerance_abs_m <= 100)) {
+    throw InputError("options", "occlusion_tolerance_abs_m", "expected metres in [0, 100]");
+  }
+}
+
+std::optional<double> SurfaceDepthNearM(const GridDepth& grid_depth, const geometry::PinholeCamera& camera,
+                                        const Eigen::Vector2d& pixel, const ViewOverlapOptions& options) {
+  const int cols = options.grid_cols, rows = options.grid_rows;
+  if (grid_depth.points_in_cam.size() != static_cast<size_t>(cols) * static_cast<size_t>(rows)) return std::nullopt;
+  if (!(pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() <= camera.width_px - 0.5 &&
+        pixel.y() <= camera.height_px - 0.5)) {
+    return std::nullopt;
+  }
+  // Grid column k sits at about (k + 0.5) * width / cols - 0.5 (geometry::RegularPixelGrid), so
+  // the pixel lies between columns floor(g) and floor(g) + 1 of g = (x + 0.5) * cols / width - 0.5.
+  const auto bracket = [](double g, int count) {
+    const int low = std::clamp(static_cast<int>(std::floor(g)), 0, count - 1);
+    return std::pair<int, int>(low, std::min(low + 1, count - 1));
+  };
+  const auto [c0, c1] = bracket((pixel.x() + 0.5) * cols / camera.width_px - 0.5, cols);
+  const auto [r0, r1] = bracket((pixel.y() + 0.5) * rows / camera.height_px - 0.5, rows);
+  double farthest_m = 0;
+  for (const int r : {r0, r1}) {
+    for (const int c : {c0, c1}) {
+      farthest_m = std::max(farthest_m, grid_depth.points_in_cam[static_cast<size_t>(r * cols + c)].z());
+    }
+  }
+  return farthest_m;
 }
 
 std::vector<cv::Point2f> OverlapGridPixels(const geometry::PinholeCamera& camera, const ViewOverlapOptions& options) {
@@ -63,8 +97,9 @@ GridDepth EstimateGridDepth(const cv::Mat& current_left, const cv::Mat& current_
 
 ViewOverlapEstimate OverlapFromGridDepth(const GridDepth& grid_depth, const geometry::PinholeCamera& camera,
                                          const geometry::Rigid3d& other_cam_from_current_cam,
-                                         const ViewOverlapOptions& options) {
+                                         const ViewOverlapOptions& options, const GridDepth* other_grid_depth) {
   ViewOverlapEstimate estimate;
+  const bool occlusion_test = other_grid_depth != nullptr && !other_grid_depth->points_in_cam.empty();
   estimate.grid_points = options.grid_cols * options.grid_rows;
   estimate.with_depth = grid_depth.with_depth;
   // Inside means on the image's area out to the outer edges of its border pixels, half a pixel
@@ -72,12 +107,21 @@ ViewOverlapEstimate OverlapFromGridDepth(const GridDepth& grid_depth, const geom
   constexpr double kHalfPixel = 0.5;
   const double max_x = camera.width_px - 1 + kHalfPixel, max_y = camera.height_px - 1 + kHalfPixel;
   for (const Eigen::Vector3d& point_in_current : grid_depth.points_in_cam) {
-    const std::optional<Eigen::Vector2d> pixel = camera.Project(other_cam_from_current_cam * point_in_current);
-    if (pixel && pixel->x() >= -kHalfPixel && pixel->y() >= -kHalfPixel && pixel->x() <= max_x && pixel->y() <= max_y) {
-      ++estimate.in_view;
+    const Eigen::Vector3d point_in_other = other_cam_from_current_cam * point_in_current;
+    const std::optional<Eigen::Vector2d> pixel = camera.Project(point_in_other);
+    if (!pixel || pixel->x() < -kHalfPixel || pixel->y() < -kHalfPixel || pixel->x() > max_x || pixel->y() > max_y) {
+      continue;
+    }
+    ++estimate.in_view;
+    if (!occlusion_test) continue;
+    const std::optional<double> surface_m = SurfaceDepthNearM(*other_grid_depth, camera, *pixel, options);
+    if (surface_m && point_in_other.z() > *surface_m * (1 + options.occlusion_tolerance_rel) + options.occlusion_tolerance_abs_m) {
+      ++estimate.occluded;
     }
   }
-  if (estimate.grid_points > 0) estimate.overlap = static_cast<double>(estimate.in_view) / estimate.grid_points;
+  if (estimate.grid_points > 0) {
+    estimate.overlap = static_cast<double>(estimate.in_view - estimate.occluded) / estimate.grid_points;
+  }
   return estimate;
 }
 

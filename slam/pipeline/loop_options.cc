@@ -25,6 +25,12 @@ void LoopOptions::Check() const {
   if (!(min_view_overlap_searched >= 0 && min_view_overlap_searched <= 1)) {
     fail("min_view_overlap_searched", "a fraction in [0, 1]");
   }
+  if (!(view_overlap_occlusion_tolerance_rel >= 0 && view_overlap_occlusion_tolerance_rel <= 10)) {
+    fail("view_overlap_occlusion_tolerance_rel", "a fraction of the depth in [0, 10]");
+  }
+  if (!(view_overlap_occlusion_tolerance_m >= 0 && view_overlap_occlusion_tolerance_m <= 100)) {
+    fail("view_overlap_occlusion_tolerance_m", "metres in [0, 100]");
+  }
   if (!(max_jump_per_m >= 0)) fail("max_jump_per_m", "a ratio >= 0");
   if (!(max_turn_deg >= 0)) fail("max_turn_deg", "an angle >= 0");
   if (!(max_turn_per_m_deg >= 0)) fail("max_turn_per_m_deg", "an angle per metre >= 0");
@@ -33,6 +39,7 @@ void LoopOptions::Check() const {
   if (consistency_window_frames < 1) fail("consistency_window_frames", "at least 1");
   if (!(min_closing_m >= 0)) fail("min_closing_m", "a distance >= 0");
   if (!(min_closing_deg >= 0)) fail("min_closing_deg", "an angle >= 0");
+  if (min_closing_inliers < 0) fail("min_closing_inliers", "an inlier count >= 0");
   if (relocalize_every_frames < 0) fail("relocalize_every_frames", "0 (never) or more");
   if (appearance_enabled && appearance_vocabulary.empty()) {
     fail("appearance_vocabulary", "a vocabulary file when appearance_enabled is true (or run --vocab FILE)");
@@ -44,6 +51,13 @@ void LoopOptions::Check() const {
   verify.Check();
   corner.Check();
   localize.Check();
+}
+
+loop::ViewOverlapOptions LoopOptions::ViewOverlap() const {
+  loop::ViewOverlapOptions options;
+  options.occlusion_tolerance_rel = view_overlap_occlusion_tolerance_rel;
+  options.occlusion_tolerance_abs_m = view_overlap_occlusion_tolerance_m;
+  return options;
 }
 
 loop::CornerMatcherOptions VerifierMatcherDefaults() {
@@ -62,6 +76,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("nearest_views", &options.nearest_views);
   fields.Read("overlap_views", &options.overlap_views);
   fields.Read("overlap_views_separation_s", &options.overlap_views_separation_s);
+  fields.Read("overlap_views_occlusion", &options.overlap_views_occlusion);
   fields.Read("view_distance_m_per_rad", &options.view_distance_m_per_rad);
   fields.Read("min_frames_between_closings", &options.min_frames_between_closings);
   fields.Read("max_jump_m", &options.max_jump_m);
@@ -71,11 +86,15 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("require_consistent_pair", &options.require_consistent_pair);
   fields.Read("min_view_overlap", &options.min_view_overlap);
   fields.Read("min_view_overlap_searched", &options.min_view_overlap_searched);
+  fields.Read("view_overlap_occlusion", &options.view_overlap_occlusion);
+  fields.Read("view_overlap_occlusion_tolerance_rel", &options.view_overlap_occlusion_tolerance_rel);
+  fields.Read("view_overlap_occlusion_tolerance_m", &options.view_overlap_occlusion_tolerance_m);
   fields.Read("consistency_m", &options.consistency_m);
   fields.Read("consistency_deg", &options.consistency_deg);
   fields.Read("consistency_window_frames", &options.consistency_window_frames);
   fields.Read("min_closing_m", &options.min_closing_m);
   fields.Read("min_closing_deg", &options.min_closing_deg);
+  fields.Read("min_closing_inliers", &options.min_closing_inliers);
   fields.Read("relocalize_every_frames", &options.relocalize_every_frames);
   fields.Read("appearance_enabled", &options.appearance_enabled);
   fields.Read("appearance_vocabulary", &options.appearance_vocabulary);
@@ -98,6 +117,7 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"nearest_views", o.nearest_views},
           {"overlap_views", o.overlap_views},
           {"overlap_views_separation_s", o.overlap_views_separation_s},
+          {"overlap_views_occlusion", o.overlap_views_occlusion},
           {"view_distance_m_per_rad", o.view_distance_m_per_rad},
           {"min_frames_between_closings", o.min_frames_between_closings},
           {"max_jump_m", o.max_jump_m},
@@ -107,11 +127,15 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"require_consistent_pair", o.require_consistent_pair},
           {"min_view_overlap", o.min_view_overlap},
           {"min_view_overlap_searched", o.min_view_overlap_searched},
+          {"view_overlap_occlusion", o.view_overlap_occlusion},
+          {"view_overlap_occlusion_tolerance_rel", o.view_overlap_occlusion_tolerance_rel},
+          {"view_overlap_occlusion_tolerance_m", o.view_overlap_occlusion_tolerance_m},
           {"consistency_m", o.consistency_m},
           {"consistency_deg", o.consistency_deg},
           {"consistency_window_frames", o.consistency_window_frames},
           {"min_closing_m", o.min_closing_m},
           {"min_closing_deg", o.min_closing_deg},
+          {"min_closing_inliers", o.min_closing_inliers},
           {"relocalize_every_frames", o.relocalize_every_frames},
           {"appearance_enabled", o.appearance_enabled},
           {"appearance_vocabulary", o.appearance_vocabulary},

@@ -11,6 +11,7 @@
 #include "slam/loop/localizer.h"
 #include "slam/loop/loop_verifier.h"
 #include "slam/loop/sequence_detector.h"
+#include "slam/loop/view_overlap.h"
 
 namespace loopbench::pipeline {
 
@@ -45,6 +46,10 @@ struct LoopOptions {
   // A keyframe less than this far in time from one already chosen by overlap is skipped (s;
   // 0 = none): its view is nearly the same, so it would fail for the same reason.
   double overlap_views_separation_s = 0.5;
+  // The overlap that ranks them has the occlusion test of view_overlap_occlusion (below). Off:
+  // the ranking only orders keyframes to try, and on the office 5 laps (render seed 1) it came
+  // out 86.1 % against 88.0 % without (84.8 against 83.2 % with guided_ncc_min_inliers 30).
+  bool overlap_views_occlusion = false;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
   double view_distance_m_per_rad = 1.0;
   // An accepted loop is closed only when the frame is at least this many frames after the last
@@ -72,8 +77,10 @@ struct LoopOptions {
   // the current frame's stereo depth on eval's 32 x 24 grid and the loop pose
   // (slam/loop/view_overlap.h). Corners shared by a close and a distant, oblique view of one shelf
   // verify a right pose at overlaps of 0.1-0.3: a correct geometry, but not the revisit the
-  // dataset calls a loop. The estimate has no occlusion test, so it runs high: +0.017 on average
-  // (r = 0.989 against eval's, office 5 laps), hence 0.02 above eval's 0.3. 0 = off.
+  // dataset calls a loop. Without its occlusion test (view_overlap_occlusion) the estimate ran
+  // high, +0.017 on average against eval's (office 5 laps), hence 0.02 above eval's 0.3; with
+  // it, +0.003 (p10 -0.025, p90 +0.029 over 1044 verified candidates), but 0.30 lost recall
+  // (85.5 % against 88.0 %: a loop accepted earlier changes every later one). 0 = off.
   double min_view_overlap = 0.32;
   // ... and at least this much when the loop pose came from the guided NCC search
   // (loop.verify.guided_ncc): that search looks only near the odometry's projections, and smooth
@@ -81,8 +88,20 @@ struct LoopOptions {
   // more easily than one from the matcher's prior-free matches. It is there for revisits that
   // come back at another distance with a large overlap (0.5-1.0 on the office's reversed lap and
   // exit leg); on the office 5 laps its two loops at an estimated 0.35 were 0.29 by eval's
-  // measure. 0 = the same bound as the others.
+  // measure (before the occlusion test; with it, 0.35 here lost recall: 82.6 % against 88.0 %).
+  // 0 = the same bound as the others.
   double min_view_overlap_searched = 0.45;
+  // The view-overlap estimate's occlusion test (slam/loop/view_overlap.h): the current frame's
+  // grid points must not land behind the keyframe's own surface, by the keyframe's stereo depth on
+  // the same grid (kept from when it was made). Without it, a view of the next room through a
+  // door, or of a wall from behind a shelf, counts as overlapping the keyframe that sees the door
+  // or the shelf: the office run's one false loop with the guided NCC search had an estimated
+  // overlap of 1.0 where eval measured 0.29. false = no occlusion test (an upper bound).
+  bool view_overlap_occlusion = true;
+  // A grid point is hidden when it lies farther than the keyframe's surface depth there times
+  // (1 + this) plus view_overlap_occlusion_tolerance_m (loop::ViewOverlapOptions).
+  double view_overlap_occlusion_tolerance_rel = 0.10;
+  double view_overlap_occlusion_tolerance_m = 0.05;
   double consistency_m = 0.05;
   double consistency_deg = 1.0;
   // The loop it must agree with may be up to this many voting frames back (1 = the previous one):
@@ -93,6 +112,11 @@ struct LoopOptions {
   // map by that noise.
   double min_closing_m = 0.01;
   double min_closing_deg = 0.2;
+  // An accepted loop with fewer inliers than this is recorded but not closed (0 = close every
+  // accepted loop): a closing moves the pose onto the loop's, and the drift bound above then
+  // starts again from it, so one loop pose off by a degree makes every right loop after it look
+  // like too large a correction.
+  int min_closing_inliers = 0;
   // Relocalization (seed 000 §II-D) after an abrupt tracking loss (the previous frame had at least
   // odometry.keyframe.min_inliers inliers: a kidnap): the localizer runs every k-th frame until
   // it succeeds (0 = never: the lost segment stays in its own frame). A gradual loss (the local
@@ -124,6 +148,8 @@ struct LoopOptions {
   loop::LocalizeOptions localize;       // "loop.localize"
 
   void Check() const;
+  // The view-overlap estimate's options with the occlusion tolerances above.
+  loop::ViewOverlapOptions ViewOverlap() const;
 };
 
 // Path "loop" (the object, not the whole config); null keeps the defaults; unknown keys are

@@ -81,12 +81,19 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
   }
   previous_inliers_ = result.odometry.num_inliers;
 
-  if (lost_first_keyframe_ >= 0) {
+  // A frame either relocalizes or votes: one that relocalized does not also look for a loop.
+  const bool lost_before = lost_first_keyframe_ >= 0;
+  if (lost_before) {
     if ((frame_index - lost_since_frame_) % options_.loop.relocalize_every_frames == 0) {
       RunRelocalization(frame_index, left, &result);
     }
-  } else if (options_.loop.vote_enabled && frame_index % options_.loop.vote_every_frames == 0) {
-    RunVoting(frame_index, timestamp_ns, left, right, &result);
+  }
+  // The current frame's grid depth, computed at most once, for the keyframe made here and for
+  // every view-overlap estimate of this frame's loop attempts.
+  std::optional<loop::GridDepth> grid_depth;
+  KeepKeyframeGridDepths(frame_index, left, right, &grid_depth);
+  if (!lost_before && options_.loop.vote_enabled && frame_index % options_.loop.vote_every_frames == 0) {
+    RunVoting(frame_index, timestamp_ns, left, right, &grid_depth, &result);
   }
   result.lost = lost_first_keyframe_ >= 0;
   result.world_from_cam = odometry_.pose();
@@ -95,10 +102,24 @@ SlamFrameResult SlamSystem::ProcessFrame(int frame_index, std::int64_t timestamp
   return result;
 }
 
+void SlamSystem::KeepKeyframeGridDepths(int frame_index, const cv::Mat& left, const cv::Mat& right,
+                                        std::optional<loop::GridDepth>* grid_depth) {
+  const auto& keyframes = global_map().keyframes();
+  while (keyframe_grid_depths_.size() < keyframes.size()) {
+    const odometry::Keyframe& keyframe = keyframes[keyframe_grid_depths_.size()];
+    const bool made_here = keyframe.frame_index == frame_index;
+    const bool needed = options_.loop.vote_enabled &&
+                        ((options_.loop.view_overlap_occlusion &&
+                          (options_.loop.min_view_overlap > 0 || options_.loop.min_view_overlap_searched > 0)) ||
+                         (options_.loop.overlap_views_occlusion && options_.loop.overlap_views > 0));
+    keyframe_grid_depths_.push_back(made_here && needed ? CurrentGridDepth(left, right, grid_depth) : loop::GridDepth{});
+  }
+}
+
 const loop::GridDepth& SlamSystem::CurrentGridDepth(const cv::Mat& left, const cv::Mat& right,
                                                    std::optional<loop::GridDepth>* grid_depth) const {
   if (!*grid_depth) {
-    *grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, loop::ViewOverlapOptions{});
+    *grid_depth = loop::EstimateGridDepth(left, right, rig_, options_.odometry.stereo, options_.loop.ViewOverlap());
   }
   return **grid_depth;
 }
@@ -125,8 +146,12 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
                                       : options_.loop.min_view_overlap;
   if (min_view_overlap > 0) {
     const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
+    const loop::GridDepth* keyframe_grid_depth =
+        options_.loop.view_overlap_occlusion && static_cast<size_t>(keyframe_index) < keyframe_grid_depths_.size()
+            ? &keyframe_grid_depths_[static_cast<size_t>(keyframe_index)]
+            : nullptr;
     a.view_overlap = loop::OverlapFromGridDepth(CurrentGridDepth(left, right, grid_depth), rig_.camera,
-                                                keyframe_from_current, loop::ViewOverlapOptions{})
+                                                keyframe_from_current, options_.loop.ViewOverlap(), keyframe_grid_depth)
                          .overlap;
     if (a.view_overlap < min_view_overlap) {
       a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " + std::to_string(min_view_overlap) +
@@ -139,7 +164,7 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
 }
 
 void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
-                           SlamFrameResult* result) {
+                           std::optional<loop::GridDepth>* grid_depth, SlamFrameResult* result) {
   auto start = std::chrono::steady_clock::now();
   const geometry::Rigid3d world_from_cam_vo = odometry_.pose();
   const loop::VoteResult vote = voter_.Vote(global_map(), world_from_cam_vo, timestamp_ns);
@@ -147,8 +172,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   if (!vote.success) return;
 
   start = std::chrono::steady_clock::now();
-  std::optional<loop::GridDepth> grid_depth;
-  LoopAttempt chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo, &grid_depth);
+  LoopAttempt chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo, grid_depth);
   if (!chosen.acceptable && options_.loop.verify_nearest_view) {
     // The voted keyframe failed a test: the nearest views get their chance, and the first that
     // passes every test wins. One that only verifies replaces a voted keyframe that did not even
@@ -161,14 +185,16 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
       overlap_views.min_landmarks = options_.loop.verify.min_inliers;
       overlap_views.min_separation_ns = static_cast<std::int64_t>(options_.loop.overlap_views_separation_s * 1e9);
       for (int k : loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate,
-                                                 CurrentGridDepth(left, right, &grid_depth), rig_.camera,
-                                                 world_from_cam_vo, overlap_views)) {
+                                                 CurrentGridDepth(left, right, grid_depth), rig_.camera,
+                                                 world_from_cam_vo, overlap_views,
+                                                 options_.loop.overlap_views_occlusion ? &keyframe_grid_depths_ : nullptr,
+                                                 options_.loop.ViewOverlap())) {
         if (std::find(views.begin(), views.end(), k) == views.end()) views.push_back(k);
       }
     }
     for (int nearest : views) {
       if (nearest == vote.keyframe_index) continue;
-      LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo, &grid_depth);
+      LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo, grid_depth);
       if (next.acceptable || (next.verified.success && !chosen.verified.success)) chosen = std::move(next);
       if (chosen.acceptable) break;
     }
@@ -224,7 +250,8 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   const bool due = last_closing_frame_ < 0 || frame_index - last_closing_frame_ >= options_.loop.min_frames_between_closings;
   const bool worth_closing = verified.position_jump_m >= options_.loop.min_closing_m ||
                              verified.rotation_jump_deg >= options_.loop.min_closing_deg;
-  if (candidate.accepted && options_.closing.enabled && due && worth_closing) {
+  const bool strong_enough = verified.num_inliers >= options_.loop.min_closing_inliers;
+  if (candidate.accepted && options_.closing.enabled && due && worth_closing && strong_enough) {
     start = std::chrono::steady_clock::now();
     // The odometry made this frame a keyframe: it is the ring's last node itself.
     const bool current_is_keyframe = result->odometry.is_keyframe;

@@ -89,7 +89,12 @@ class SlamSystem {
   LoopAttempt AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left, const cv::Mat& right,
                           const geometry::Rigid3d& world_from_cam_vo, std::optional<loop::GridDepth>* grid_depth) const;
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
-                 SlamFrameResult* result);
+                 std::optional<loop::GridDepth>* grid_depth, SlamFrameResult* result);
+  // Keeps the grid depth of every keyframe made since the last call (the occlusion test of the
+  // view overlap, LoopOptions::view_overlap_occlusion): a keyframe is made at the current frame,
+  // whose grid depth it takes.
+  void KeepKeyframeGridDepths(int frame_index, const cv::Mat& left, const cv::Mat& right,
+                              std::optional<loop::GridDepth>* grid_depth);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
   // The `count` eligible keyframes (LoopOptions::verify_nearest_view) nearest the pose, nearest first.
   std::vector<int> NearestViewKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam,
@@ -103,6 +108,9 @@ class SlamSystem {
   loop::Localizer localizer_;
   std::vector<closing::FrameAnchor> anchors_;
   std::vector<LoopCandidate> candidates_;
+  // Parallel to global_map().keyframes(): each keyframe's own grid depth, in its camera frame
+  // (empty when the occlusion test is off, or for a keyframe not made at a frame of its own).
+  std::vector<loop::GridDepth> keyframe_grid_depths_;
   int num_closings_ = 0;
   int last_closing_frame_ = -1;
   int last_closing_keyframe_ = -1;  // the newest keyframe when the last closing was made

@@ -9,7 +9,7 @@ import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
-from experiment import made_by_older_build, render_mismatches, run_is_current  # noqa: E402
+from experiment import REPO, load_experiment, made_by_older_build, render_mismatches, run_is_current  # noqa: E402
 
 DATASET_JSON = {"generator": {"options": {"rig": {"width": 320, "height": 240, "hfov_deg": 66.0},
                                           "render": {"samples_per_pixel": 1, "shadows": True}}}}
@@ -48,6 +48,22 @@ class ReuseTest(unittest.TestCase):
             self.assertTrue(made_by_older_build(run_json, binary))
             os.utime(run_json, (3000, 3000))
             self.assertFalse(made_by_older_build(run_json, binary))
+
+
+class ShippedExperimentsTest(unittest.TestCase):
+    def test_every_shipped_experiment_loads_and_names_existing_files(self):
+        folder = os.path.join(REPO, "scenes", "experiments")
+        names = sorted(n for n in os.listdir(folder) if n.endswith(".json"))
+        self.assertIn("office_5laps.json", names)
+        self.assertIn("twin_corridors.json", names)
+        for name in names:
+            with self.subTest(experiment=name):
+                spec = load_experiment(os.path.join(folder, name))  # exits 2 on an unknown key
+                self.assertEqual(spec["name"] + ".json", name)
+                for key in ("scene", "trajectory"):
+                    self.assertTrue(os.path.isfile(os.path.join(REPO, spec[key])), f"{name}: {key} {spec[key]}")
+                for assignment in spec.get("render_set", []) + spec.get("slam_set", []):
+                    self.assertRegex(assignment, r"^[a-z_]+(\.[a-z0-9_]+)+=.+$")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "slam/io/error.h"
@@ -103,6 +104,79 @@ TEST(ViewOverlap, NoDepthAnywhereIsNoOverlap) {
   EXPECT_EQ(estimate.with_depth, 0);
   EXPECT_EQ(estimate.in_view, 0);
   EXPECT_DOUBLE_EQ(estimate.overlap, 0.0);
+}
+
+// A view's grid depth with depth_m(column, row) at each grid point, as EstimateGridDepth returns it.
+template <typename DepthOfCell>
+GridDepth SyntheticGridDepth(const geometry::PinholeCamera& camera, DepthOfCell depth_m) {
+  const ViewOverlapOptions options;
+  const std::vector<cv::Point2f> grid = OverlapGridPixels(camera, options);
+  GridDepth out;
+  for (size_t k = 0; k < grid.size(); ++k) {
+    const int c = static_cast<int>(k) % options.grid_cols, r = static_cast<int>(k) / options.grid_cols;
+    out.points_in_cam.push_back(camera.Backproject(Eigen::Vector2d(grid[k].x, grid[k].y), depth_m(c, r)));
+  }
+  out.with_depth = static_cast<int>(grid.size());
+  return out;
+}
+
+TEST(ViewOverlap, OcclusionTestHidesWhatLiesBehindTheOtherViewsSurface) {
+  const geometry::PinholeCamera camera = PlaneRig().camera;
+  const GridDepth current = SyntheticGridDepth(camera, [](int, int) { return kDepthM; });
+  const geometry::Rigid3d same = geometry::Rigid3d::Identity();
+  // Without the other view's depth every point is in view; a wall nearer than the plane by more
+  // than the tolerance (10 % + 5 cm) hides all of it, a surface within the tolerance hides none.
+  EXPECT_DOUBLE_EQ(OverlapFromGridDepth(current, camera, same, ViewOverlapOptions{}).overlap, 1.0);
+  const GridDepth wall = SyntheticGridDepth(camera, [](int, int) { return 2.0; });
+  const ViewOverlapEstimate hidden = OverlapFromGridDepth(current, camera, same, ViewOverlapOptions{}, &wall);
+  EXPECT_EQ(hidden.in_view, hidden.grid_points);
+  EXPECT_EQ(hidden.occluded, hidden.grid_points);
+  EXPECT_DOUBLE_EQ(hidden.overlap, 0.0);
+  const GridDepth near_plane = SyntheticGridDepth(camera, [](int, int) { return kDepthM - 0.25; });
+  EXPECT_DOUBLE_EQ(OverlapFromGridDepth(current, camera, same, ViewOverlapOptions{}, &near_plane).overlap, 1.0);
+  // A point in front of the other view's surface is never hidden.
+  const GridDepth far_wall = SyntheticGridDepth(camera, [](int, int) { return 10.0; });
+  EXPECT_DOUBLE_EQ(OverlapFromGridDepth(current, camera, same, ViewOverlapOptions{}, &far_wall).overlap, 1.0);
+  // An empty grid depth (a keyframe without one) means no occlusion test.
+  const GridDepth none;
+  EXPECT_DOUBLE_EQ(OverlapFromGridDepth(current, camera, same, ViewOverlapOptions{}, &none).overlap, 1.0);
+}
+
+TEST(ViewOverlap, PillarHidesItsHalfAndItsEdgeGoesToTheFartherSurface) {
+  // The other view sees a pillar at 1.5 m over its left 16 grid columns and the plane beyond it:
+  // the current view's left half is hidden, except the column just left of the edge, whose
+  // pixels lie between a pillar and a plane grid point and take the farther.
+  const geometry::PinholeCamera camera = PlaneRig().camera;
+  const GridDepth current = SyntheticGridDepth(camera, [](int, int) { return kDepthM; });
+  const GridDepth pillar = SyntheticGridDepth(camera, [](int c, int) { return c < 16 ? 1.5 : kDepthM; });
+  const ViewOverlapEstimate estimate =
+      OverlapFromGridDepth(current, camera, geometry::Rigid3d::Identity(), ViewOverlapOptions{}, &pillar);
+  EXPECT_EQ(estimate.occluded, 15 * 24);
+  EXPECT_NEAR(estimate.overlap, 17.0 / 32.0, 1e-12);
+}
+
+TEST(ViewOverlap, SurfaceDepthIsTheFarthestOfTheFourGridPointsAround) {
+  const geometry::PinholeCamera camera = PlaneRig().camera;
+  const GridDepth steps = SyntheticGridDepth(camera, [](int c, int r) { return 1.0 + c + 100.0 * r; });
+  const ViewOverlapOptions options;
+  // Grid points sit at x = 5, 15, ... and y = 5, 15, ...: (10, 10) lies between columns 0-1 and
+  // rows 0-1, whose farthest is column 1, row 1; the image corner (0, 0), before the first grid
+  // point, takes columns and rows 0-1 too (the bracket is clamped to the grid).
+  EXPECT_NEAR(*SurfaceDepthNearM(steps, camera, Eigen::Vector2d(10, 10), options), 102.0, 1e-9);
+  EXPECT_NEAR(*SurfaceDepthNearM(steps, camera, Eigen::Vector2d(315, 235), options), 1.0 + 31 + 2300, 1e-9);
+  EXPECT_NEAR(*SurfaceDepthNearM(steps, camera, Eigen::Vector2d(0, 0), options), 102.0, 1e-9);
+  EXPECT_FALSE(SurfaceDepthNearM(steps, camera, Eigen::Vector2d(-1, 10), options));
+  EXPECT_FALSE(SurfaceDepthNearM(steps, camera, Eigen::Vector2d(10, 240), options));
+  EXPECT_FALSE(SurfaceDepthNearM(GridDepth{}, camera, Eigen::Vector2d(10, 10), options));
+}
+
+TEST(ViewOverlap, RejectsNegativeOcclusionTolerances) {
+  ViewOverlapOptions options;
+  options.occlusion_tolerance_rel = -0.1;
+  EXPECT_THROW(options.Check(), InputError);
+  options = ViewOverlapOptions{};
+  options.occlusion_tolerance_abs_m = std::nan("");
+  EXPECT_THROW(options.Check(), InputError);
 }
 
 TEST(ViewOverlap, RejectsAnEmptyGrid) {

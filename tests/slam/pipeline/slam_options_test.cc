@@ -21,13 +21,17 @@ std::string ErrorOf(const nlohmann::json& config) {
 TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   const nlohmann::json config = {
       {"loop", {{"vote_every_frames", 2}, {"max_jump_per_m", 0.03}, {"nearest_views", 4},
-                {"vote", {{"min_age_s", 3.0}}},
+                {"view_overlap_occlusion", false}, {"view_overlap_occlusion_tolerance_rel", 0.2},
+                {"view_overlap_occlusion_tolerance_m", 0.1}, {"vote", {{"min_age_s", 3.0}}},
                 {"verify", {{"guided_klt", false}}}, {"corner", {{"theta_deg", 20.0}}}}},
       {"closing", {{"method", "pose_graph"}, {"enabled", false}}}};
   const SlamOptions options = ReadSlamOptions(config, "run.json");
   EXPECT_EQ(options.loop.vote_every_frames, 2);
   EXPECT_DOUBLE_EQ(options.loop.max_jump_per_m, 0.03);
   EXPECT_DOUBLE_EQ(options.loop.voting.min_age_s, 3.0);
+  EXPECT_FALSE(options.loop.view_overlap_occlusion);
+  EXPECT_DOUBLE_EQ(options.loop.ViewOverlap().occlusion_tolerance_rel, 0.2);
+  EXPECT_DOUBLE_EQ(options.loop.ViewOverlap().occlusion_tolerance_abs_m, 0.1);
   EXPECT_EQ(options.loop.nearest_views, 4);
   EXPECT_FALSE(options.loop.verify.guided_klt);
   EXPECT_DOUBLE_EQ(options.loop.corner.theta_deg, 20.0);
@@ -52,6 +56,12 @@ TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
   EXPECT_NE(ErrorOf({{"loop", {{"nearest_views", 0}}}}).find("loop.nearest_views"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap", 1.5}}}}).find("loop.min_view_overlap"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap_searched", -0.1}}}}).find("loop.min_view_overlap_searched"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"view_overlap_occlusion_tolerance_rel", -0.1}}}})
+                .find("loop.view_overlap_occlusion_tolerance_rel"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"view_overlap_occlusion_tolerance_m", -1.0}}}})
+                .find("loop.view_overlap_occlusion_tolerance_m"),
             std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"verify", {{"guided_ncc_search_px", 1}}}}}}).find("loop.verify.guided_ncc_search_px"),
             std::string::npos);
