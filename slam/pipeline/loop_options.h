@@ -114,9 +114,12 @@ struct LoopOptions {
   double min_closing_deg = 0.2;
   // An accepted loop with fewer inliers than this is recorded but not closed (0 = close every
   // accepted loop): a closing moves the pose onto the loop's, and the drift bound above then
-  // starts again from it, so one loop pose off by a degree makes every right loop after it look
-  // like too large a correction.
-  int min_closing_inliers = 0;
+  // starts again from it, so one loop pose off by a degree (guided loops of 20-30 inliers are,
+  // at times) makes every right loop after it look like too large a correction. Office 5 laps,
+  // recall of revisit frames at precision 1.0, renders seed 1 / seed 2 / 1 spp: 88.0 / 84.8 /
+  // 82.4 % with 0, 88.2 / 85.4 % with 40, 87.8 / 87.1 / 85.0 % with 60, 85.9 / 85.3 % with 80;
+  // with 100 the seed-2 run drifted into one false loop (precision 0.999).
+  int min_closing_inliers = 60;
   // Relocalization (seed 000 §II-D) after an abrupt tracking loss (the previous frame had at least
   // odometry.keyframe.min_inliers inliers: a kidnap): the localizer runs every k-th frame until
   // it succeeds (0 = never: the lost segment stays in its own frame). A gradual loss (the local

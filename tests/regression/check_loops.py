@@ -2,7 +2,8 @@
 at most 2 % of the accepted loops are not ground-truth loops (true revisits seen 40-44 deg apart
 fall just under the 0.3 overlap of the definition: their loop poses are within 6 cm of the ground
 truth), the kidnap is relocalized within 10 frames by every method, and the default method (cycle)
-lowers the ATE below the odometry's (the others' figures are in the baseline). Exit 1 with one line per failed check."""
+lowers the ATE below the odometry's (the others' figures are in the baseline); a run whose loops are all
+below loop.min_closing_inliers accepts loops but closes none. Exit 1 with one line per failed check."""
 import argparse
 import os
 import sys
@@ -13,7 +14,7 @@ from loopbench_scripts.json_fields import read_json as load  # noqa: E402
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("work", help="folder holding cycle/, pose_graph/, vo/ run folders")
+    parser.add_argument("work", help="folder holding cycle/, pose_graph/, vo/, unclosed/ run folders")
     parser.add_argument("--kidnap-frame", type=int, required=True)
     parser.add_argument("--max-relocalization-frames", type=int, default=10)
     args = parser.parse_args()
@@ -34,6 +35,10 @@ def main():
         if method == "cycle" and not ate < vo_ate:
             failures.append("%s: ATE after closing %.4f m is not below the odometry's %.4f m" % (method, ate, vo_ate))
         print("%s: ATE %.4f m (odometry %.4f m), relocalized at %s" % (method, ate, vo_ate, events[:1]))
+    unclosed = load(os.path.join(args.work, "unclosed", "run.json"))["loops"]
+    if unclosed["closings"] != 0 or unclosed["accepted"] == 0:
+        failures.append("loop.min_closing_inliers above every inlier count: expected accepted loops and no closing, "
+                        "got %d accepted, %d closings" % (unclosed["accepted"], unclosed["closings"]))
     print("loops: %d accepted, %d true, recall %.3f" % (loops["detections"], loops["true_positives"], loops["recall"] or 0))
     for failure in failures:
         print("check_loops: " + failure, file=sys.stderr)

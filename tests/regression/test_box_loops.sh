@@ -22,6 +22,9 @@ for variant in cycle pose_graph vo; do
   run "$work/traj_$variant.log" "$build/eval/loopbench-eval" traj --ref "$work/dataset/groundtruth.txt" \
     --est "$work/$variant/trajectory_closed.txt" --align se3 --no-plots --out "$work/$variant/eval_traj"
 done
+# Loops too weak to close (loop.min_closing_inliers above any inlier count) are still accepted.
+run "$work/slam_unclosed.log" "$build/slam/loopbench-slam" run "$work/dataset" --out "$work/unclosed" --quiet \
+  --set loop.min_closing_inliers=1000000
 run "$work/loops.log" "$build/eval/loopbench-eval" loops --dataset "$work/dataset" --loops "$work/cycle/loops.json" \
   --no-plots --out "$work/cycle/eval_loops"
 "$python" "$root/tests/regression/check_loops.py" "$work" --kidnap-frame 200

@@ -57,6 +57,7 @@ TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap", 1.5}}}}).find("loop.min_view_overlap"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap_searched", -0.1}}}}).find("loop.min_view_overlap_searched"),
             std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"min_closing_inliers", -1}}}}).find("loop.min_closing_inliers"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"view_overlap_occlusion_tolerance_rel", -0.1}}}})
                 .find("loop.view_overlap_occlusion_tolerance_rel"),
             std::string::npos);
