@@ -82,8 +82,9 @@ struct VerifyOptions {
   // matches. 20, the same as min_inliers, since the view overlap's occlusion test
   // (pipeline LoopOptions::view_overlap_occlusion) rejects the one false loop it gave on the
   // office 5 laps (22 inliers, constrained closing, a view into the next room through a door):
-  // recall of revisit frames at precision 1.0 88.0 % (render seed 1) and 84.8 % (seed 2), against
-  // 83.2 / 82.7 % with 30. Without that test, keep 30.
+  // recall of revisit frames at precision 1.0 88.0 % (render seed 0, the default) and 84.8 %
+  // (seed 2), against 83.2 / 82.7 % with 30 (loop.min_closing_inliers 0 in all four). Without
+  // that test, keep 30.
   int guided_ncc_min_inliers = 20;
 
   // InputError naming the field for a value out of range.

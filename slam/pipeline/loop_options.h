@@ -47,7 +47,7 @@ struct LoopOptions {
   // 0 = none): its view is nearly the same, so it would fail for the same reason.
   double overlap_views_separation_s = 0.5;
   // The overlap that ranks them has the occlusion test of view_overlap_occlusion (below). Off:
-  // the ranking only orders keyframes to try, and on the office 5 laps (render seed 1) it came
+  // the ranking only orders keyframes to try, and on the office 5 laps (render seed 0) it came
   // out 86.1 % against 88.0 % without (84.8 against 83.2 % with guided_ncc_min_inliers 30).
   bool overlap_views_occlusion = false;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
@@ -116,9 +116,9 @@ struct LoopOptions {
   // accepted loop): a closing moves the pose onto the loop's, and the drift bound above then
   // starts again from it, so one loop pose off by a degree (guided loops of 20-30 inliers are,
   // at times) makes every right loop after it look like too large a correction. Office 5 laps,
-  // recall of revisit frames at precision 1.0, renders seed 1 / seed 2 / 1 spp: 88.0 / 84.8 /
-  // 82.4 % with 0, 88.2 / 85.4 % with 40, 87.8 / 87.1 / 85.0 % with 60, 85.9 / 85.3 % with 80;
-  // with 100 the seed-2 run drifted into one false loop (precision 0.999).
+  // recall of revisit frames at precision 1.0, renders with seed 0 (the default) / seed 2 /
+  // 1 spp: 88.0 / 84.8 / 82.4 % with 0, 88.2 / 85.4 % with 40, 87.8 / 87.1 / 85.0 % with 60,
+  // 85.9 / 85.3 % with 80; with 100 the seed-2 run drifted into one false loop (precision 0.999).
   int min_closing_inliers = 60;
   // Relocalization (seed 000 §II-D) after an abrupt tracking loss (the previous frame had at least
   // odometry.keyframe.min_inliers inliers: a kidnap): the localizer runs every k-th frame until
