@@ -243,5 +243,19 @@ class SweepFileErrorTest(unittest.TestCase):
         self.expect_error(self.sweep(datasets=[{"scene": "box", "frames": "ten"}]), "datasets[0].frames", "integer")
 
 
+class ShippedSweepsTest(unittest.TestCase):
+    def test_every_shipped_sweep_file_loads(self):
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        from loopbench_scripts.sweep_file import load_sweep
+        folder = os.path.join(ROOT, "scripts", "sweeps")
+        names = sorted(n for n in os.listdir(folder) if n.endswith(".json"))
+        self.assertIn("voting_vs_drift.json", names)
+        for name in names:
+            with self.subTest(sweep=name):
+                sweep = load_sweep(os.path.join(folder, name))  # InputError naming the key when malformed
+                self.assertEqual(sweep.name + ".json", name)
+                self.assertTrue(sweep.metrics)
+
+
 if __name__ == "__main__":
     unittest.main()
