@@ -1,5 +1,6 @@
 #include "slam/pipeline/appearance_pass.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -23,6 +24,14 @@ std::string RejectionMessage(const loop::AppearanceCandidate& candidate) {
   if (candidate.look_alike) return "look-alike of a stronger verified sequence with the same query frames";
   if (!candidate.accepted) return "too few pairs of its sequence verified (min_verified_pairs, min_verified_fraction)";
   return "";
+}
+
+// The middle value (the mean of the two middle ones for an even count); 0 for none.
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const size_t half = values.size() / 2;
+  return values.size() % 2 == 1 ? values[half] : 0.5 * (values[half - 1] + values[half]);
 }
 
 }  // namespace
@@ -62,6 +71,7 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
       before, closing::DiagonalInformation(closing_options.odometry_sigma_m, closing_options.odometry_sigma_deg * kDegToRad));
   const auto loop_information = closing::DiagonalInformation(loop_options.appearance_loop_sigma_m,
                                                              loop_options.appearance_loop_sigma_deg * kDegToRad);
+  std::vector<double> corrections_m, corrections_deg;  // of the accepted loops
   for (const loop::AppearanceCandidate& c : result.detection.candidates) {
     const int query_keyframe = keyframe_of_frame.at(c.query_frame);
     const int match_keyframe = keyframe_of_frame.at(c.match_frame);
@@ -86,11 +96,21 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
       if (c.accepted) {
         edges.push_back({match_keyframe, query_keyframe, match_from_query, loop_information});
         ++result.loop_edges;
+        corrections_m.push_back(candidate.position_jump_m);
+        corrections_deg.push_back(candidate.rotation_jump_deg);
       }
     }
     result.candidates.push_back(candidate);
   }
   if (result.loop_edges == 0 || !closing_options.enabled) return result;
+  result.median_correction_m = Median(corrections_m);
+  result.median_correction_deg = Median(corrections_deg);
+  const double k = loop_options.appearance_min_correction_sigmas;
+  if (result.median_correction_m <= k * loop_options.appearance_loop_sigma_m &&
+      result.median_correction_deg <= k * loop_options.appearance_loop_sigma_deg) {
+    result.map_already_agrees = true;
+    return result;
+  }
 
   closing::PoseGraphSolverOptions solver;
   solver.max_iterations = closing_options.max_iterations;

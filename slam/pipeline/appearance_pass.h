@@ -26,6 +26,11 @@ struct AppearancePassResult {
   std::vector<LoopCandidate> candidates;   // one per significant or tested pair, detector "sequence"
   int loop_edges = 0;                      // verified appearance loops in the pose graph
   bool closed = false;                     // the pose graph ran and moved the map
+  // Median correction its accepted loops ask of the map (LoopOptions::appearance_min_correction_sigmas).
+  double median_correction_m = 0;
+  double median_correction_deg = 0;
+  // The loops agreed with the map within their noise, so it was left as it was.
+  bool map_already_agrees = false;
   closing::PoseGraphResult graph;
   int landmarks_moved = 0;
 };

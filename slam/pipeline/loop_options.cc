@@ -46,6 +46,7 @@ void LoopOptions::Check() const {
   }
   if (!(appearance_loop_sigma_m > 0)) fail("appearance_loop_sigma_m", "a standard deviation > 0");
   if (!(appearance_loop_sigma_deg > 0)) fail("appearance_loop_sigma_deg", "a standard deviation > 0");
+  if (!(appearance_min_correction_sigmas >= 0)) fail("appearance_min_correction_sigmas", "a number of sigmas >= 0");
   appearance.Check();
   voting.Check();
   verify.Check();
@@ -100,6 +101,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("appearance_vocabulary", &options.appearance_vocabulary);
   fields.Read("appearance_loop_sigma_m", &options.appearance_loop_sigma_m);
   fields.Read("appearance_loop_sigma_deg", &options.appearance_loop_sigma_deg);
+  fields.Read("appearance_min_correction_sigmas", &options.appearance_min_correction_sigmas);
   options.appearance = loop::ReadSequenceDetectorOptions(fields.Child("appearance"), source);
   options.voting = loop::ReadVoteOptions(fields.Child("vote"), source);
   options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source);
@@ -141,6 +143,7 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"appearance_vocabulary", o.appearance_vocabulary},
           {"appearance_loop_sigma_m", o.appearance_loop_sigma_m},
           {"appearance_loop_sigma_deg", o.appearance_loop_sigma_deg},
+          {"appearance_min_correction_sigmas", o.appearance_min_correction_sigmas},
           {"appearance", loop::ToJson(o.appearance)},
           {"vote", loop::ToJson(o.voting)},
           {"verify", loop::ToJson(o.verify)},

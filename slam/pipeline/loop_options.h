@@ -140,6 +140,14 @@ struct LoopOptions {
   // far looser than a P3P loop against the map's own landmarks (closing.loop_sigma_*).
   double appearance_loop_sigma_m = 0.02;
   double appearance_loop_sigma_deg = 0.5;
+  // The pass moves the map only when its accepted loops ask for more than their own noise: the
+  // median correction over them (the loop pose against the keyframe's pose in the map) must
+  // exceed this many appearance_loop_sigma_m in position or appearance_loop_sigma_deg in
+  // rotation (0 = always close). Where voting has closed the map already, the loops' median
+  // correction is their error (office 5 laps, no injected drift: 4.1 cm / 0.52 deg, p90 13 cm /
+  // 2.3 deg), and pulling a good map onto them raised the closed ATE from 0.024 to 0.040 m; after
+  // 1 deg/m of drift it is 0.44 m / 16 deg.
+  double appearance_min_correction_sigmas = 3.0;
   loop::SequenceDetectorOptions appearance;  // "loop.appearance", as for `loopbench-slam appearance`
   loop::VoteOptions voting;             // "loop.vote"
   loop::VerifyOptions verify;           // "loop.verify"

@@ -58,6 +58,8 @@ TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap_searched", -0.1}}}}).find("loop.min_view_overlap_searched"),
             std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"min_closing_inliers", -1}}}}).find("loop.min_closing_inliers"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"appearance_min_correction_sigmas", -1.0}}}}).find("loop.appearance_min_correction_sigmas"),
+            std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"view_overlap_occlusion_tolerance_rel", -0.1}}}})
                 .find("loop.view_overlap_occlusion_tolerance_rel"),
             std::string::npos);

@@ -12,6 +12,7 @@
 
 #include "slam/io/dataset.h"
 #include "slam/io/json_file.h"
+#include "slam/io/trajectory_io.h"
 #include "tests/slam/features/stereo_texture.h"
 #include "tests/testing/paths.h"
 #include "tests/testing/run_tool.h"
@@ -70,6 +71,16 @@ class AppearanceCli : public ::testing::Test {
   static void TearDownTestSuite() { delete scratch_; }
   static fs::path Dir() { return scratch_->path(); }
   static fs::path Vocab() { return Dir() / "small.vocab"; }
+  // `run --vocab` over the revisit dataset into `out`: voting off, so every loop in loops.json is
+  // the appearance pass's; 16 keyframes are too few for the shuffle test to reach its p-value
+  // bound, so significance is off.
+  static CommandResult RunWithPass(const fs::path& out, const std::string& more_arguments = "") {
+    return RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " + Vocab().string() +
+                       " --quiet --set loop.vote_enabled=false --set loop.appearance.sequence.min_separation=3"
+                       " --set loop.appearance.significance.enabled=false --set loop.appearance.frame_step=1" +
+                       more_arguments,
+                   Dir());
+  }
   static ScratchDir* scratch_;
   static CommandResult train_;
 };
@@ -144,18 +155,12 @@ TEST_F(AppearanceCli, UnknownOptionKeyIsOneLineExit2) {
   EXPECT_NE(t.err.find("bogus"), std::string::npos) << t.err;
 }
 
-// `run --vocab`: the appearance pass after the last frame, over the keyframes (voting off, so
-// every loop in loops.json is the pass's). 16 keyframes are too few for the shuffle test to reach
-// its p-value bound, so significance is off here: this checks the plumbing from sequences to
-// verified loop edges to the closed map.
+// `run --vocab`: the appearance pass after the last frame, over the keyframes, closing whatever
+// its loops ask (no gate): the plumbing from sequences to verified loop edges to the closed map.
 TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
   ASSERT_EQ(train_.exit_code, 0) << train_.err;
   const fs::path out = Dir() / "run_pass";
-  const CommandResult run = RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " +
-                                        Vocab().string() +
-                                        " --quiet --set loop.vote_enabled=false --set loop.appearance.sequence.min_separation=3"
-                                        " --set loop.appearance.significance.enabled=false --set loop.appearance.frame_step=1",
-                                    Dir());
+  const CommandResult run = RunWithPass(out, " --set loop.appearance_min_correction_sigmas=0");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   for (const char* file : {"similarity.png", "similarity_clean.png", "loops.json", "trajectory_closed.txt"}) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
@@ -177,6 +182,31 @@ TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
   // The second pass along the wall is a verified loop, closed by the pose graph.
   EXPECT_GE(summary.at("loop_edges").get<int>(), 1) << summary.dump();
   EXPECT_TRUE(summary.at("closed").get<bool>()) << summary.dump();
+  EXPECT_FALSE(summary.at("map_already_agrees").get<bool>()) << summary.dump();
+}
+
+// The same run with the default gate: the odometry along the wall is good to about a centimetre,
+// so the loops ask for less than 3 sigmas of their own noise and the map is left as it was.
+TEST_F(AppearanceCli, AppearancePassLeavesAMapThatAlreadyAgreesWithItsLoops) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  const fs::path out = Dir() / "run_gate";
+  const CommandResult run = RunWithPass(out);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json summary = io::ReadJsonFile(out / "run.json").at("loops").at("appearance");
+  ASSERT_GE(summary.at("loop_edges").get<int>(), 1) << summary.dump();
+  const double sigma_m = 0.02, sigma_deg = 0.5, sigmas = 3;  // LoopOptions defaults
+  EXPECT_LE(summary.at("median_correction_m").get<double>(), sigmas * sigma_m) << summary.dump();
+  EXPECT_LE(summary.at("median_correction_deg").get<double>(), sigmas * sigma_deg) << summary.dump();
+  EXPECT_TRUE(summary.at("map_already_agrees").get<bool>()) << summary.dump();
+  EXPECT_FALSE(summary.at("closed").get<bool>()) << summary.dump();
+  EXPECT_EQ(summary.at("landmarks_moved").get<int>(), 0);
+  // Not moved: the closed trajectory is the online one.
+  const auto online = io::ReadTumTrajectory(out / "trajectory.txt");
+  const auto closed = io::ReadTumTrajectory(out / "trajectory_closed.txt");
+  ASSERT_EQ(online.size(), closed.size());
+  for (size_t i = 0; i < online.size(); ++i) {
+    EXPECT_LT((online[i].world_from_cam.translation - closed[i].world_from_cam.translation).norm(), 1e-9) << i;
+  }
 }
 
 TEST_F(AppearanceCli, RunWithMissingVocabularyFailsBeforeTheFirstFrame) {
