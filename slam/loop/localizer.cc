@@ -21,6 +21,7 @@ void LocalizeOptions::Check() const {
   if (thumbnail_width_px < 4) fail("thumbnail_width_px", "at least 4");
   if (num_candidates < 1) fail("num_candidates", "at least 1");
   if (!(min_thumbnail_ncc >= -1 && min_thumbnail_ncc <= 1)) fail("min_thumbnail_ncc", "a value in [-1, 1]");
+  if (min_inliers < 0) fail("min_inliers", "an inlier count >= 0");
 }
 
 LocalizeOptions ReadLocalizeOptions(const nlohmann::json& object, const std::string& source) {
@@ -30,6 +31,7 @@ LocalizeOptions ReadLocalizeOptions(const nlohmann::json& object, const std::str
   fields.Read("thumbnail_width_px", &options.thumbnail_width_px);
   fields.Read("num_candidates", &options.num_candidates);
   fields.Read("min_thumbnail_ncc", &options.min_thumbnail_ncc);
+  fields.Read("min_inliers", &options.min_inliers);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
   return options;
@@ -38,7 +40,8 @@ LocalizeOptions ReadLocalizeOptions(const nlohmann::json& object, const std::str
 nlohmann::json ToJson(const LocalizeOptions& o) {
   return {{"thumbnail_width_px", o.thumbnail_width_px},
           {"num_candidates", o.num_candidates},
-          {"min_thumbnail_ncc", o.min_thumbnail_ncc}};
+          {"min_thumbnail_ncc", o.min_thumbnail_ncc},
+          {"min_inliers", o.min_inliers}};
 }
 
 Localizer::Localizer(LocalizeOptions options, const LoopVerifier* verifier)
@@ -87,6 +90,10 @@ LocalizeResult Localizer::Localize(const cv::Mat& left, const odometry::GlobalMa
     result.candidates.push_back(k);
     result.candidate_scores.push_back(scores[static_cast<size_t>(k)]);
     VerifyResult verified = verifier_->Verify(left, keyframes[static_cast<size_t>(k)], map, std::nullopt, stream);
+    if (verified.success && verified.num_inliers < options_.min_inliers) {
+      verified.success = false;
+      verified.message = std::to_string(verified.num_inliers) + " inliers < loop.localize.min_inliers";
+    }
     // An accepted verification beats any rejected one; among equals the most inliers win.
     const int rank = verified.num_inliers + (verified.success ? 1 << 20 : 0);
     if (rank > best_inliers) {

@@ -25,6 +25,11 @@ struct LocalizeOptions {
   // Keyframes scoring below this NCC are not verified (in [-1, 1]; -1 = always verify the best
   // num_candidates: after a kidnap any place may be the right one, and the score only orders).
   double min_thumbnail_ncc = -1.0;
+  // A relocalized pose needs this many inliers, whatever the verifier accepts for a loop (0 = the
+  // verifier's own min_inliers): voting's loops may be weaker because the pipeline tests them
+  // further (view overlap, drift bound, a consistent pair), while a relocalization has no prior
+  // and nothing after it.
+  int min_inliers = 20;
 
   // InputError naming the field for a value out of range.
   void Check() const;

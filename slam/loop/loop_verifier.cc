@@ -46,8 +46,8 @@ odometry::PoseRansacOptions VerifyOptions::PoseOptions() const {
   return pose;
 }
 
-VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string& source) {
-  VerifyOptions options;
+VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string& source, const VerifyOptions& defaults) {
+  VerifyOptions options = defaults;
   if (object.is_null()) return options;
   io::JsonFields fields(object, kPath, source);
   fields.Read("match_landmark_pixels", &options.match_landmark_pixels);

@@ -79,12 +79,13 @@ struct VerifyOptions {
   // Its pose needs this many inliers (min_inliers if that is more): the search looks only near
   // the prior's projections, and smooth texture correlates somewhere in most windows, so a pose
   // near the prior gathers chance inliers more easily than one from the matcher's prior-free
-  // matches. 20, the same as min_inliers, since the view overlap's occlusion test
-  // (pipeline LoopOptions::view_overlap_occlusion) rejects the one false loop it gave on the
-  // office 5 laps (22 inliers, constrained closing, a view into the next room through a door):
-  // recall of revisit frames at precision 1.0 88.0 % (render seed 0, the default) and 84.8 %
-  // (seed 2), against 83.2 / 82.7 % with 30 (loop.min_closing_inliers 0 in all four). Without
-  // that test, keep 30.
+  // matches. 20, the same as min_inliers, since the view overlap's occlusion test (pipeline
+  // LoopOptions::view_overlap_occlusion) rejects the one false loop it gave on the office 5 laps
+  // (22 inliers, constrained closing, a view into the next room through a door): recall of
+  // revisit frames at precision 1.0 88.0 % (render seed 0, the default) and 84.8 % (seed 2),
+  // against 83.2 / 82.7 % with 30 (loop.min_closing_inliers 0 in all four). Without that test,
+  // keep 30. The loop stage sets 12 for both bounds (pipeline::LoopVerifyDefaults) and asks
+  // its weak loops for a larger view overlap instead.
   int guided_ncc_min_inliers = 20;
 
   // InputError naming the field for a value out of range.
@@ -93,7 +94,10 @@ struct VerifyOptions {
 };
 
 // Path "loop.verify"; null keeps the defaults; unknown keys are errors; checked.
-VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string& source);
+// `defaults` for the keys the object does not set (the loop stage has its own, see
+// pipeline::LoopVerifyDefaults).
+VerifyOptions ReadVerifyOptions(const nlohmann::json& object, const std::string& source,
+                                const VerifyOptions& defaults = VerifyOptions{});
 nlohmann::json ToJson(const VerifyOptions& options);
 
 struct VerifyResult {

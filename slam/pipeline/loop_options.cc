@@ -39,6 +39,7 @@ void LoopOptions::Check() const {
   if (consistency_window_frames < 1) fail("consistency_window_frames", "at least 1");
   if (!(min_closing_m >= 0)) fail("min_closing_m", "a distance >= 0");
   if (!(min_closing_deg >= 0)) fail("min_closing_deg", "an angle >= 0");
+  if (weak_loop_inliers < 0) fail("weak_loop_inliers", "an inlier count >= 0");
   if (min_closing_inliers < 0) fail("min_closing_inliers", "an inlier count >= 0");
   if (relocalize_every_frames < 0) fail("relocalize_every_frames", "0 (never) or more");
   if (appearance_enabled && appearance_vocabulary.empty()) {
@@ -58,6 +59,13 @@ loop::ViewOverlapOptions LoopOptions::ViewOverlap() const {
   loop::ViewOverlapOptions options;
   options.occlusion_tolerance_rel = view_overlap_occlusion_tolerance_rel;
   options.occlusion_tolerance_abs_m = view_overlap_occlusion_tolerance_m;
+  return options;
+}
+
+loop::VerifyOptions LoopVerifyDefaults() {
+  loop::VerifyOptions options;
+  options.min_inliers = 12;
+  options.guided_ncc_min_inliers = 12;
   return options;
 }
 
@@ -87,6 +95,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("require_consistent_pair", &options.require_consistent_pair);
   fields.Read("min_view_overlap", &options.min_view_overlap);
   fields.Read("min_view_overlap_searched", &options.min_view_overlap_searched);
+  fields.Read("weak_loop_inliers", &options.weak_loop_inliers);
   fields.Read("view_overlap_occlusion", &options.view_overlap_occlusion);
   fields.Read("view_overlap_occlusion_tolerance_rel", &options.view_overlap_occlusion_tolerance_rel);
   fields.Read("view_overlap_occlusion_tolerance_m", &options.view_overlap_occlusion_tolerance_m);
@@ -104,7 +113,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("appearance_min_correction_sigmas", &options.appearance_min_correction_sigmas);
   options.appearance = loop::ReadSequenceDetectorOptions(fields.Child("appearance"), source);
   options.voting = loop::ReadVoteOptions(fields.Child("vote"), source);
-  options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source);
+  options.verify = loop::ReadVerifyOptions(fields.Child("verify"), source, LoopVerifyDefaults());
   options.corner = loop::ReadCornerMatcherOptions(fields.Child("corner"), source, VerifierMatcherDefaults());
   options.localize = loop::ReadLocalizeOptions(fields.Child("localize"), source);
   fields.Finish();
@@ -129,6 +138,7 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"require_consistent_pair", o.require_consistent_pair},
           {"min_view_overlap", o.min_view_overlap},
           {"min_view_overlap_searched", o.min_view_overlap_searched},
+          {"weak_loop_inliers", o.weak_loop_inliers},
           {"view_overlap_occlusion", o.view_overlap_occlusion},
           {"view_overlap_occlusion_tolerance_rel", o.view_overlap_occlusion_tolerance_rel},
           {"view_overlap_occlusion_tolerance_m", o.view_overlap_occlusion_tolerance_m},

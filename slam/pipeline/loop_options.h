@@ -17,6 +17,8 @@ namespace loopbench::pipeline {
 
 // loop::CornerMatcherOptions as the loop verifier uses it by default (see LoopOptions::corner).
 loop::CornerMatcherOptions VerifierMatcherDefaults();
+// loop::VerifyOptions as the loop stage uses them by default (see LoopOptions::verify).
+loop::VerifyOptions LoopVerifyDefaults();
 
 struct LoopOptions {
   // Keyframe voting (seed 000 eq. 8-9) + verification + closing, online. false = odometry only.
@@ -91,6 +93,9 @@ struct LoopOptions {
   // measure (before the occlusion test; with it, 0.35 here lost recall: 82.6 % against 88.0 %).
   // 0 = the same bound as the others.
   double min_view_overlap_searched = 0.45;
+  // ... which also applies to a loop with fewer inliers than this (0 = none): a weak pose is
+  // as easily a chance alignment near the prior as one from the guided NCC search (see verify).
+  int weak_loop_inliers = 20;
   // The view-overlap estimate's occlusion test (slam/loop/view_overlap.h): the current frame's
   // grid points must not land behind the keyframe's own surface, by the keyframe's stereo depth on
   // the same grid (kept from when it was made). Without it, a view of the next room through a
@@ -150,7 +155,15 @@ struct LoopOptions {
   double appearance_min_correction_sigmas = 3.0;
   loop::SequenceDetectorOptions appearance;  // "loop.appearance", as for `loopbench-slam appearance`
   loop::VoteOptions voting;             // "loop.vote"
-  loop::VerifyOptions verify;           // "loop.verify"
+  // "loop.verify": the verifier's defaults except min_inliers = guided_ncc_min_inliers = 12. A
+  // loop with fewer than weak_loop_inliers (20) inliers must then show the larger view overlap of
+  // min_view_overlap_searched, and is not closed (min_closing_inliers). The revisits along bare
+  // walls (the office's reversed lap) share 20-45 corners with their keyframe and verify with
+  // 12-19 inliers. Office 5 laps, recall of revisit frames at precision 1.0, renders with seed 0 /
+  // seed 2 / 1 spp: 90.4 / 89.9 / 85.8 % against 87.8 / 87.1 / 85.0 % with 20; with 12 and no
+  // overlap bound for weak loops, seed 0 accepted one false loop (precision 0.999).
+  // Relocalization keeps its own bound (loop.localize.min_inliers 20).
+  loop::VerifyOptions verify = LoopVerifyDefaults();
   // "loop.corner": the matcher's defaults except corroborate_circles = false. Here P3P in RANSAC
   // against the keyframe's 3-D landmarks checks every correspondence, a test that planar groups
   // cannot fool, and dropping uncorroborated circle pairs only cost correct loops (office 5 laps:

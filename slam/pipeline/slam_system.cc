@@ -141,9 +141,9 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
                 std::to_string(max_jump_m) + " m, " + std::to_string(max_turn_deg) + " deg";
     return a;
   }
-  const double min_view_overlap = a.verified.searched
-                                      ? std::max(options_.loop.min_view_overlap, options_.loop.min_view_overlap_searched)
-                                      : options_.loop.min_view_overlap;
+  const bool weak = a.verified.searched || a.verified.num_inliers < options_.loop.weak_loop_inliers;
+  const double min_view_overlap =
+      weak ? std::max(options_.loop.min_view_overlap, options_.loop.min_view_overlap_searched) : options_.loop.min_view_overlap;
   if (min_view_overlap > 0) {
     const geometry::Rigid3d keyframe_from_current = keyframe.world_from_cam.Inverse() * a.verified.world_from_cam;
     const loop::GridDepth* keyframe_grid_depth =
@@ -155,7 +155,7 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
                          .overlap;
     if (a.view_overlap < min_view_overlap) {
       a.message = "estimated view overlap " + std::to_string(a.view_overlap) + " below " + std::to_string(min_view_overlap) +
-                  (a.verified.searched ? " (guided NCC search)" : "");
+                  (a.verified.searched ? " (guided NCC search)" : weak ? " (weak loop)" : "");
       return a;
     }
   }

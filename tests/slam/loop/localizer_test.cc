@@ -37,6 +37,15 @@ TEST(Localizer, FindsTheKeyframeAndThePoseFromItsLandmarks) {
   EXPECT_FALSE(lost.success);
   EXPECT_FALSE(lost.message.empty());
   EXPECT_FALSE(localizer.Localize(current, odometry::GlobalMap{}, 9).success);
+
+  // A verified pose with fewer inliers than the localizer's own bound is no relocalization.
+  LocalizeOptions strict;
+  strict.min_inliers = result.verification.num_inliers + 1;
+  const LocalizeResult too_weak = Localizer(strict, &verifier).Localize(current, map, 9);
+  EXPECT_FALSE(too_weak.success);
+  EXPECT_NE(too_weak.message.find("loop.localize.min_inliers"), std::string::npos) << too_weak.message;
+  strict.min_inliers = result.verification.num_inliers;
+  EXPECT_TRUE(Localizer(strict, &verifier).Localize(current, map, 9).success);
 }
 
 TEST(LocalizeOptions, ReadsKnownKeysAndRejectsUnknownOnes) {
@@ -44,6 +53,8 @@ TEST(LocalizeOptions, ReadsKnownKeysAndRejectsUnknownOnes) {
   EXPECT_EQ(ReadLocalizeOptions(ToJson(LocalizeOptions{}), "c.json").thumbnail_width_px, 32);
   EXPECT_THROW(ReadLocalizeOptions(nlohmann::json{{"candidates", 5}}, "c.json"), InputError);
   EXPECT_THROW(ReadLocalizeOptions(nlohmann::json{{"num_candidates", 0}}, "c.json"), InputError);
+  EXPECT_EQ(ReadLocalizeOptions(nlohmann::json{{"min_inliers", 30}}, "c.json").min_inliers, 30);
+  EXPECT_THROW(ReadLocalizeOptions(nlohmann::json{{"min_inliers", -1}}, "c.json"), InputError);
 }
 
 }  // namespace

@@ -41,6 +41,12 @@ TEST(SlamOptions, ReadsTheLoopAndClosingStages) {
   EXPECT_FALSE(ReadSlamOptions(nlohmann::json::object(), "run.json").loop.corner.corroborate_circles);
   EXPECT_TRUE(ReadSlamOptions({{"loop", {{"corner", {{"corroborate_circles", true}}}}}}, "run.json")
                   .loop.corner.corroborate_circles);
+  // Likewise the verifier's inlier bounds: the loop stage's own, the verifier's elsewhere.
+  EXPECT_EQ(ReadSlamOptions(nlohmann::json::object(), "run.json").loop.verify.min_inliers, 12);
+  EXPECT_EQ(loop::VerifyOptions{}.min_inliers, 20);
+  EXPECT_EQ(options.loop.verify.min_inliers, 12);  // beside guided_klt = false
+  EXPECT_EQ(options.loop.verify.guided_ncc_min_inliers, 12);
+  EXPECT_EQ(options.loop.localize.min_inliers, 20);
   EXPECT_EQ(options.closing.method, "pose_graph");
   EXPECT_FALSE(options.closing.enabled);
   // The effective config reads back to the same options.
@@ -58,6 +64,7 @@ TEST(SlamOptions, UnknownKeysAndBadValuesNameTheirPath) {
   EXPECT_NE(ErrorOf({{"loop", {{"min_view_overlap_searched", -0.1}}}}).find("loop.min_view_overlap_searched"),
             std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"min_closing_inliers", -1}}}}).find("loop.min_closing_inliers"), std::string::npos);
+  EXPECT_NE(ErrorOf({{"loop", {{"weak_loop_inliers", -1}}}}).find("loop.weak_loop_inliers"), std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"appearance_min_correction_sigmas", -1.0}}}}).find("loop.appearance_min_correction_sigmas"),
             std::string::npos);
   EXPECT_NE(ErrorOf({{"loop", {{"view_overlap_occlusion_tolerance_rel", -0.1}}}})
