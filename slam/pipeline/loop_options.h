@@ -107,8 +107,14 @@ struct LoopOptions {
   // (1 + this) plus view_overlap_occlusion_tolerance_m (loop::ViewOverlapOptions).
   double view_overlap_occlusion_tolerance_rel = 0.10;
   double view_overlap_occlusion_tolerance_m = 0.05;
-  double consistency_m = 0.05;
-  double consistency_deg = 1.0;
+  // The agreement require_consistent_pair asks of two loops' corrections. 8 cm / 1.5 deg, since
+  // loops of 12-19 inliers (verify) are accepted: their poses are off by 4.5 cm (median; p90
+  // 8.6 cm), so two of them in a row disagreed by more than 5 cm / 1 deg and half the revisit
+  // frames then missed were left waiting. Office 5 laps, recall of revisit frames at precision
+  // 1.0, renders with seed 0 / seed 2 / 1 spp: 94.0 / 92.5 / 87.8 % against 90.4 / 89.9 / 85.8 %
+  // with 5 cm / 1 deg; twin_corridors precision 1.0 with both.
+  double consistency_m = 0.08;
+  double consistency_deg = 1.5;
   // The loop it must agree with may be up to this many voting frames back (1 = the previous one):
   // a single failed verification in between does not restart the wait.
   int consistency_window_frames = 3;
