@@ -107,8 +107,11 @@ def render_mismatches(dataset_json, render_set):
 
 
 def run_is_current(run_json, slam_set, vocab_path):
-    """Whether the run described by `run_json` (its parsed run.json) was made with exactly these
+    """Whether the run described by `run_json` (its parsed run.json) finished ("status": "ok";
+    an interrupted run says "running", a failed one "failed") and was made with exactly these
     slam overrides and vocabulary (from its recorded command line)."""
+    if run_json.get("status") != "ok":
+        return False
     words = str(run_json.get("command_line", "")).split()
     sets = [words[i + 1] for i in range(len(words) - 1) if words[i] == "--set"]
     vocabs = [words[i + 1] for i in range(len(words) - 1) if words[i] == "--vocab"]
@@ -215,7 +218,7 @@ def main():
         run_json = os.path.join(run_folder, "run.json")
         current = os.path.exists(run_json) and run_is_current(read_json_or_fail(run_json), sets, vocab)
         if os.path.exists(run_json) and not current:
-            print(f"run {run_folder} was made with other slam options; running slam again")
+            print(f"run {run_folder} did not finish or was made with other slam options; running slam again")
         elif current and made_by_older_build(run_json, tools["loopbench-slam"]):
             print(f"run {run_folder} is older than {tools['loopbench-slam']}; running slam again")
             current = False

@@ -29,12 +29,18 @@ class ReuseTest(unittest.TestCase):
                          ["rig.width: rendered with no such option, the experiment asks 320"])
 
     def test_a_run_is_current_only_with_the_same_overrides_and_vocabulary(self):
-        run_json = {"command_line": "loopbench-slam run /d --out /r --set a.b=1 --set c=2 --vocab /v.vocab"}
+        run_json = {"status": "ok", "command_line": "loopbench-slam run /d --out /r --set a.b=1 --set c=2 --vocab /v.vocab"}
         self.assertTrue(run_is_current(run_json, ["a.b=1", "c=2"], "/v.vocab"))
         self.assertFalse(run_is_current(run_json, ["a.b=1", "c=3"], "/v.vocab"))
         self.assertFalse(run_is_current(run_json, ["a.b=1"], "/v.vocab"))
         self.assertFalse(run_is_current(run_json, ["a.b=1", "c=2"], None))
-        self.assertTrue(run_is_current({"command_line": "loopbench-slam run /d --out /r"}, [], None))
+        self.assertTrue(run_is_current({"status": "ok", "command_line": "loopbench-slam run /d --out /r"}, [], None))
+
+    def test_an_interrupted_or_failed_run_is_never_current(self):
+        line = "loopbench-slam run DS --out R --set a.b=1"
+        self.assertTrue(run_is_current({"status": "ok", "command_line": line}, ["a.b=1"], None))
+        for status in ("running", "failed", None):
+            self.assertFalse(run_is_current({"status": status, "command_line": line}, ["a.b=1"], None), status)
 
     def test_a_run_made_before_the_slam_binary_was_built_is_stale(self):
         with tempfile.TemporaryDirectory() as folder:
