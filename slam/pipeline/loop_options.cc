@@ -86,6 +86,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("overlap_views", &options.overlap_views);
   fields.Read("overlap_views_separation_s", &options.overlap_views_separation_s);
   fields.Read("overlap_views_occlusion", &options.overlap_views_occlusion);
+  fields.Read("overlap_views_without_vote", &options.overlap_views_without_vote);
   fields.Read("view_distance_m_per_rad", &options.view_distance_m_per_rad);
   fields.Read("min_frames_between_closings", &options.min_frames_between_closings);
   fields.Read("max_jump_m", &options.max_jump_m);
@@ -129,6 +130,7 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"overlap_views", o.overlap_views},
           {"overlap_views_separation_s", o.overlap_views_separation_s},
           {"overlap_views_occlusion", o.overlap_views_occlusion},
+          {"overlap_views_without_vote", o.overlap_views_without_vote},
           {"view_distance_m_per_rad", o.view_distance_m_per_rad},
           {"min_frames_between_closings", o.min_frames_between_closings},
           {"max_jump_m", o.max_jump_m},

@@ -45,6 +45,12 @@ struct LoopOptions {
   // revisit frames at precision 1.0, 4 spp / 1 spp: 70.1 / 73.1 % without, 82.2 / 80.1 % with 8
   // (and 81.5 / 71.3 % with these 8 alone, no nearest viewpoints first).
   int overlap_views = 8;
+  // The overlap views are tried also when voting finds no candidate (no old keyframe with
+  // min_votes): along bare walls the map holds a handful of landmarks per keyframe, so no
+  // keyframe gathers 8 votes, while the view overlap predicted from the odometry's pose is 0.6-0.9
+  // (office 5 laps, frames 513-527 of the reversed lap). Their loops pass every test a voted
+  // one does. false = no candidate without a vote (the seed's rule).
+  bool overlap_views_without_vote = true;
   // A keyframe less than this far in time from one already chosen by overlap is skipped (s;
   // 0 = none): its view is nearly the same, so it would fail for the same reason.
   double overlap_views_separation_s = 0.5;
@@ -66,12 +72,16 @@ struct LoopOptions {
   double max_jump_per_m = 0.02;   // 2 % of the path: twice the odometry's drift on the office run
   double max_turn_deg = 1.0;
   double max_turn_per_m_deg = 0.5;  // the odometry drifts about 0.3 deg/m
-  // Temporal consistency: a verified loop is accepted only when the previous voting frame's
-  // loop agrees with it -- both ask for the same correction (world_from_cam_loop *
-  // cam_from_world_odometry) within consistency_m / consistency_deg, or the previous one was
-  // closed and this one asks for (almost) none. A look-alike place rarely verifies twice in a row
-  // with the same wrong correction; a true revisit does. The earlier loop of a consistent pair
-  // is then accepted too (in loops.json; the closing runs at the later, confirming frame).
+  // Temporal consistency: a verified loop that passed the other acceptance tests is accepted
+  // only when such a loop of one of the last consistency_window_frames voting frames agrees with
+  // it -- both ask for the same correction (world_from_cam_loop * cam_from_world_odometry) within
+  // consistency_m / consistency_deg -- or a closing was made there and this one asks for (almost)
+  // none. A look-alike place rarely verifies twice with the same wrong correction; a true revisit
+  // does. Every earlier loop that agrees is then accepted too (in loops.json; the closing runs at
+  // the later, confirming frame). Any of the recent loops, not only the previous one, and never
+  // one that failed the drift bound or the view overlap: on the office's exit leg the loop poses
+  // of consecutive frames scatter by 5-15 cm (15-30 inliers, far views), so one loose pose in a
+  // row of good ones kept its successor waiting, and a rejected wrong pose did the same.
   // false = accept every verified loop.
   bool require_consistent_pair = true;
   // A verified loop is accepted only when the two views overlap by at least this much. eval calls
@@ -115,8 +125,8 @@ struct LoopOptions {
   // with 5 cm / 1 deg; twin_corridors precision 1.0 with both.
   double consistency_m = 0.08;
   double consistency_deg = 1.5;
-  // The loop it must agree with may be up to this many voting frames back (1 = the previous one):
-  // a single failed verification in between does not restart the wait.
+  // The loops it may agree with are up to this many voting frames back (1 = the previous one
+  // only): a single failed verification in between does not restart the wait.
   int consistency_window_frames = 3;
   // An accepted loop whose correction is below both of these is recorded but not closed: the
   // loop poses scatter by a centimetre or so, and re-anchoring the ring for less only moves the

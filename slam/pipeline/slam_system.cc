@@ -46,7 +46,9 @@ SlamSystem::SlamSystem(const geometry::StereoRig& rig, const SlamOptions& option
       odometry_(rig, options.odometry, world_from_first_cam),
       voter_(options.loop.voting, rig.camera),
       verifier_(options.loop.verify, options.loop.corner, rig.camera),
-      localizer_(options.loop.localize, &verifier_) {
+      localizer_(options.loop.localize, &verifier_),
+      consistency_(options.loop.consistency_m, options.loop.consistency_deg,
+                   options.loop.consistency_window_frames * options.loop.vote_every_frames) {
   options_.loop.Check();
   options_.closing.Check();
 }
@@ -169,15 +171,20 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   const geometry::Rigid3d world_from_cam_vo = odometry_.pose();
   const loop::VoteResult vote = voter_.Vote(global_map(), world_from_cam_vo, timestamp_ns);
   result->loop_times.vote_s = SecondsSince(start);
-  if (!vote.success) return;
+  // Without a vote, only the overlap views can give a candidate (LoopOptions::overlap_views_without_vote).
+  const bool try_without_vote = options_.loop.verify_nearest_view && options_.loop.overlap_views > 0 &&
+                                options_.loop.overlap_views_without_vote && vote.newest_candidate >= 0;
+  if (!vote.success && !try_without_vote) return;
 
   start = std::chrono::steady_clock::now();
-  LoopAttempt chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo, grid_depth);
-  if (!chosen.acceptable && options_.loop.verify_nearest_view) {
-    // The voted keyframe failed a test: the nearest views get their chance, and the first that
-    // passes every test wins. One that only verifies replaces a voted keyframe that did not even
-    // verify, so that the candidate reports how far it got.
-    std::vector<int> views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
+  std::optional<LoopAttempt> chosen;
+  if (vote.success) chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo, grid_depth);
+  if ((!chosen || !chosen->acceptable) && options_.loop.verify_nearest_view) {
+    // The voted keyframe failed a test (or there was none): the nearest views get their chance,
+    // and the first that passes every test wins. One that only verifies replaces a voted keyframe
+    // that did not even verify, so that the candidate reports how far it got.
+    std::vector<int> views;
+    if (vote.success) views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
     if (options_.loop.overlap_views > 0) {
       loop::OverlapViewsOptions overlap_views;
       overlap_views.count = options_.loop.overlap_views;
@@ -193,15 +200,16 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
       }
     }
     for (int nearest : views) {
-      if (nearest == vote.keyframe_index) continue;
+      if (vote.success && nearest == vote.keyframe_index) continue;
       LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo, grid_depth);
-      if (next.acceptable || (next.verified.success && !chosen.verified.success)) chosen = std::move(next);
-      if (chosen.acceptable) break;
+      if (!chosen || next.acceptable || (next.verified.success && !chosen->verified.success)) chosen = std::move(next);
+      if (chosen->acceptable) break;
     }
   }
-  const int keyframe_index = chosen.keyframe_index;
-  const loop::VerifyResult& verified = chosen.verified;
   result->loop_times.verify_s = SecondsSince(start);
+  if (!chosen) return;  // no vote and no keyframe overlapping enough: no candidate
+  const int keyframe_index = chosen->keyframe_index;
+  const loop::VerifyResult& verified = chosen->verified;
   const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(keyframe_index)];
   LoopCandidate candidate;
   candidate.query_frame = frame_index;
@@ -211,40 +219,26 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   candidate.score = verified.num_inliers;
   candidate.inliers = verified.num_inliers;
   candidate.verified = verified.success;
-  candidate.message = chosen.message;
+  candidate.message = chosen->message;
   candidate.correspondences = verified.num_correspondences;
   candidate.rms_px = verified.rms_px;
   candidate.position_jump_m = verified.position_jump_m;
   candidate.rotation_jump_deg = verified.rotation_jump_deg;
   candidate.world_from_cam_loop = verified.world_from_cam;
-  candidate.view_overlap = chosen.view_overlap;
+  candidate.view_overlap = chosen->view_overlap;
   if (verified.num_inliers > 0) {
     candidate.verified_by = verified.searched ? "guided_ncc" : verified.guided ? "guided_klt" : "matcher";
   }
-  candidate.accepted = chosen.acceptable;
-  const geometry::Rigid3d correction = verified.world_from_cam * world_from_cam_vo.Inverse();
+  candidate.accepted = chosen->acceptable;
   if (candidate.accepted && options_.loop.require_consistent_pair) {
-    // In the camera frame: the loop pose against the pose the earlier loop's correction predicts
-    // (a world-frame comparison would turn a small rotation about a far origin into metres).
-    const geometry::Rigid3d predicted =
-        last_verified_correction_ ? *last_verified_correction_ * world_from_cam_vo : world_from_cam_vo;
-    const geometry::Rigid3d delta = predicted.Inverse() * verified.world_from_cam;
-    const bool recent = last_verified_frame_ >= 0 &&
-                        frame_index - last_verified_frame_ <= options_.loop.consistency_window_frames * options_.loop.vote_every_frames;
-    const bool consistent = recent && delta.translation.norm() <= options_.loop.consistency_m &&
-                            geometry::RotationAngleRad(delta.rotation) * 180 / M_PI <= options_.loop.consistency_deg;
-    if (!consistent) {
+    const std::vector<int> agreeing = consistency_.Agreeing(frame_index, world_from_cam_vo, verified.world_from_cam);
+    // The loops this one agrees with are confirmed by it: accepted too, in loops.json (the
+    // closing runs here, at the confirming frame).
+    for (int earlier : agreeing) ConfirmWaitingLoop(earlier, &candidates_);
+    if (agreeing.empty()) {
       candidate.accepted = false;
       candidate.message = kWaitingMessage;
-    } else {
-      // The loop this one agrees with is confirmed by it: accepted too, in loops.json (the
-      // closing runs here, at the confirming frame).
-      ConfirmWaitingLoop(last_verified_frame_, &candidates_);
     }
-  }
-  if (verified.success) {
-    last_verified_correction_ = correction;
-    last_verified_frame_ = frame_index;
   }
 
   const bool due = last_closing_frame_ < 0 || frame_index - last_closing_frame_ >= options_.loop.min_frames_between_closings;
@@ -270,7 +264,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
       last_closing_keyframe_ = static_cast<int>(global_map().keyframes().size()) - 1;
       path_since_closing_m_ = 0;
       // The correction is applied: a later loop that agrees asks for none.
-      last_verified_correction_ = geometry::Rigid3d::Identity();
+      consistency_.ResetAfterClosing(frame_index);
       ++num_closings_;
       result->closed = true;
       result->closing = std::move(closed);
@@ -318,6 +312,7 @@ void SlamSystem::RunRelocalization(int frame_index, const cv::Mat& left, SlamFra
                          &odometry_.mutable_local_map().landmarks);
     odometry_.SetPose(localized.verification.world_from_cam);
     voter_.Reset();
+    consistency_.Clear();  // the map moved under their corrections
     lost_first_keyframe_ = -1;
     lost_since_frame_ = -1;
     result->relocalized = true;

@@ -22,6 +22,7 @@
 #include "slam/odometry/stereo_odometry.h"
 #include "slam/pipeline/appearance_pass.h"
 #include "slam/pipeline/loop_candidate.h"
+#include "slam/pipeline/loop_consistency.h"
 #include "slam/pipeline/loop_options.h"
 
 namespace loopbench::pipeline {
@@ -117,9 +118,9 @@ class SlamSystem {
   // Distance travelled (odometry) since the last closing, for the drift bound of LoopOptions.
   double path_since_closing_m_ = 0;
   std::optional<geometry::Rigid3d> previous_world_from_cam_;
-  // The last verified loop's correction world_from_cam_loop * cam_from_world_odometry, and its frame.
-  std::optional<geometry::Rigid3d> last_verified_correction_;
-  int last_verified_frame_ = -1;
+  // The recent loops a new one must agree with (LoopOptions::require_consistent_pair): those that
+  // passed every other acceptance test, never one the drift bound or the view overlap rejected.
+  LoopConsistency consistency_;
   // First keyframe of the segment tracked since a tracking loss, -1 while on the map.
   int lost_first_keyframe_ = -1;
   int lost_since_frame_ = -1;

@@ -3,7 +3,8 @@ at most 2 % of the accepted loops are not ground-truth loops (true revisits seen
 fall just under the 0.3 overlap of the definition: their loop poses are within 6 cm of the ground
 truth), the kidnap is relocalized within 10 frames by every method, and the default method (cycle)
 lowers the ATE below the odometry's (the others' figures are in the baseline); a run whose loops are all
-below loop.min_closing_inliers accepts loops but closes none. Exit 1 with one line per failed check."""
+below loop.min_closing_inliers accepts loops but closes none; with no keyframe reaching
+loop.vote.min_votes the overlap views still accept loops, and without them there is no candidate. Exit 1 with one line per failed check."""
 import argparse
 import os
 import sys
@@ -14,7 +15,7 @@ from loopbench_scripts.json_fields import read_json as load  # noqa: E402
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("work", help="folder holding cycle/, pose_graph/, vo/, unclosed/ run folders")
+    parser.add_argument("work", help="folder holding cycle/, pose_graph/, vo/, unclosed/, novote/, novote_seed/ run folders")
     parser.add_argument("--kidnap-frame", type=int, required=True)
     parser.add_argument("--max-relocalization-frames", type=int, default=10)
     args = parser.parse_args()
@@ -39,6 +40,16 @@ def main():
     if unclosed["closings"] != 0 or unclosed["accepted"] == 0:
         failures.append("loop.min_closing_inliers above every inlier count: expected accepted loops and no closing, "
                         "got %d accepted, %d closings" % (unclosed["accepted"], unclosed["closings"]))
+    novote = load(os.path.join(args.work, "novote", "run.json"))["loops"]
+    if novote["accepted"] == 0:
+        failures.append("loop.vote.min_votes above every vote count: expected loops accepted through the overlap "
+                        "views (loop.overlap_views_without_vote), got none")
+    novote_seed = load(os.path.join(args.work, "novote_seed", "run.json"))["loops"]
+    if novote_seed["candidates"] != 0:
+        failures.append("loop.vote.min_votes above every vote count and loop.overlap_views_without_vote false: "
+                        "expected no loop candidate, got %d" % novote_seed["candidates"])
+    print("without votes: %d accepted (overlap views), %d candidates (the seed's rule)"
+          % (novote["accepted"], novote_seed["candidates"]))
     print("loops: %d accepted, %d true, recall %.3f" % (loops["detections"], loops["true_positives"], loops["recall"] or 0))
     for failure in failures:
         print("check_loops: " + failure, file=sys.stderr)

@@ -25,6 +25,12 @@ done
 # Loops too weak to close (loop.min_closing_inliers above any inlier count) are still accepted.
 run "$work/slam_unclosed.log" "$build/slam/loopbench-slam" run "$work/dataset" --out "$work/unclosed" --quiet \
   --set loop.min_closing_inliers=1000000
+# No keyframe ever gathers loop.vote.min_votes: the overlap views still find the revisits
+# (loop.overlap_views_without_vote), and without them (the seed's rule) there is no candidate.
+run "$work/slam_novote.log" "$build/slam/loopbench-slam" run "$work/dataset" --out "$work/novote" --quiet \
+  --set loop.vote.min_votes=1000000
+run "$work/slam_novote_seed.log" "$build/slam/loopbench-slam" run "$work/dataset" --out "$work/novote_seed" --quiet \
+  --set loop.vote.min_votes=1000000 --set loop.overlap_views_without_vote=false
 run "$work/loops.log" "$build/eval/loopbench-eval" loops --dataset "$work/dataset" --loops "$work/cycle/loops.json" \
   --no-plots --out "$work/cycle/eval_loops"
 "$python" "$root/tests/regression/check_loops.py" "$work" --kidnap-frame 200
