@@ -49,7 +49,8 @@ struct LoopOptions {
   // min_votes): along bare walls the map holds a handful of landmarks per keyframe, so no
   // keyframe gathers 8 votes, while the view overlap predicted from the odometry's pose is 0.6-0.9
   // (office 5 laps, frames 513-527 of the reversed lap). Their loops pass every test a voted
-  // one does. false = no candidate without a vote (the seed's rule).
+  // one does. Office 5 laps (render seed 0), recall of revisit frames at precision 1.0: 94.5 %
+  // against 94.0 % without. false = no candidate without a vote (the seed's rule).
   bool overlap_views_without_vote = true;
   // A keyframe less than this far in time from one already chosen by overlap is skipped (s;
   // 0 = none): its view is nearly the same, so it would fail for the same reason.
@@ -81,8 +82,10 @@ struct LoopOptions {
   // the later, confirming frame). Any of the recent loops, not only the previous one, and never
   // one that failed the drift bound or the view overlap: on the office's exit leg the loop poses
   // of consecutive frames scatter by 5-15 cm (15-30 inliers, far views), so one loose pose in a
-  // row of good ones kept its successor waiting, and a rejected wrong pose did the same.
-  // false = accept every verified loop.
+  // row of good ones kept its successor waiting, and a rejected wrong pose did the same. Office
+  // 5 laps, recall of revisit frames at precision 1.0: 95.3 % (render seed 0) against 94.5 % with
+  // the previous loop only; 93.9 % (seed 2; 92.5 % before both changes); twin_corridors
+  // precision 1.0. false = accept every verified loop.
   bool require_consistent_pair = true;
   // A verified loop is accepted only when the two views overlap by at least this much. eval calls
   // a pair a ground-truth loop from an overlap of 0.3 (DESIGN.md); this estimates that overlap from
