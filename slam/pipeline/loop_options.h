@@ -129,7 +129,8 @@ struct LoopOptions {
   double consistency_m = 0.08;
   double consistency_deg = 1.5;
   // The loops it may agree with are up to this many voting frames back (1 = the previous one
-  // only): a single failed verification in between does not restart the wait.
+  // only): a single failed verification in between does not restart the wait. With 5, the
+  // office 5 laps (render seed 2) accepted one false loop (precision 0.999; seed 0: 95.6 %).
   int consistency_window_frames = 3;
   // An accepted loop whose correction is below both of these is recorded but not closed: the
   // loop poses scatter by a centimetre or so, and re-anchoring the ring for less only moves the
