@@ -11,3 +11,8 @@ add_test(NAME regression_twin_ablation
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/twin_ablation.sh ${PROJECT_BINARY_DIR}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(regression_twin_ablation PROPERTIES ENVIRONMENT "CI=1" TIMEOUT 600 LABELS regression SKIP_RETURN_CODE 77)
+# The closing issue's targets on the office 5 laps (render, slam, eval: about 3 minutes on 2 cores).
+add_test(NAME regression_office_5laps
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/office_5laps.sh ${PROJECT_BINARY_DIR}
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(regression_office_5laps PROPERTIES ENVIRONMENT "CI=1" TIMEOUT 1200 LABELS regression)
