@@ -17,6 +17,9 @@ void LoopOptions::Check() const {
   if (vote_every_frames < 1) fail("vote_every_frames", "at least 1");
   if (!(view_distance_m_per_rad >= 0)) fail("view_distance_m_per_rad", "a length per radian >= 0");
   if (nearest_views < 1 || nearest_views > 20) fail("nearest_views", "a keyframe count in [1, 20]");
+  if (verify_neighbour_keyframes < 0 || verify_neighbour_keyframes > 20) {
+    fail("verify_neighbour_keyframes", "a keyframe count in [0, 20]");
+  }
   if (overlap_views < 0 || overlap_views > 50) fail("overlap_views", "a keyframe count in [0, 50]");
   if (!(overlap_views_separation_s >= 0)) fail("overlap_views_separation_s", "a time >= 0");
   if (min_frames_between_closings < 1) fail("min_frames_between_closings", "at least 1");
@@ -83,6 +86,7 @@ LoopOptions ReadLoopOptions(const nlohmann::json& object, const std::string& sou
   fields.Read("vote_every_frames", &options.vote_every_frames);
   fields.Read("verify_nearest_view", &options.verify_nearest_view);
   fields.Read("nearest_views", &options.nearest_views);
+  fields.Read("verify_neighbour_keyframes", &options.verify_neighbour_keyframes);
   fields.Read("overlap_views", &options.overlap_views);
   fields.Read("overlap_views_separation_s", &options.overlap_views_separation_s);
   fields.Read("overlap_views_occlusion", &options.overlap_views_occlusion);
@@ -127,6 +131,7 @@ nlohmann::json ToJson(const LoopOptions& o) {
           {"vote_every_frames", o.vote_every_frames},
           {"verify_nearest_view", o.verify_nearest_view},
           {"nearest_views", o.nearest_views},
+          {"verify_neighbour_keyframes", o.verify_neighbour_keyframes},
           {"overlap_views", o.overlap_views},
           {"overlap_views_separation_s", o.overlap_views_separation_s},
           {"overlap_views_occlusion", o.overlap_views_occlusion},

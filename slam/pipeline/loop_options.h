@@ -59,6 +59,10 @@ struct LoopOptions {
   // the ranking only orders keyframes to try, and on the office 5 laps (render seed 0) it came
   // out 86.1 % against 88.0 % without (84.8 against 83.2 % with guided_ncc_min_inliers 30).
   bool overlap_views_occlusion = false;
+  // A candidate keyframe is verified with the landmarks of this many keyframes on each side of it
+  // added (projected into its image, slam/pipeline/keyframe_neighbourhood.h; none newer than
+  // the voting's newest candidate). 0 = the keyframe's own landmarks only (the seed's rule).
+  int verify_neighbour_keyframes = 0;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
   double view_distance_m_per_rad = 1.0;
   // An accepted loop is closed only when the frame is at least this many frames after the last

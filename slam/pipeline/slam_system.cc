@@ -7,6 +7,7 @@
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 #include "slam/loop/overlap_views.h"
+#include "slam/pipeline/keyframe_neighbourhood.h"
 
 namespace loopbench::pipeline {
 namespace {
@@ -126,7 +127,7 @@ const loop::GridDepth& SlamSystem::CurrentGridDepth(const cv::Mat& left, const c
   return **grid_depth;
 }
 
-SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left,
+SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int newest_candidate, int frame_index, const cv::Mat& left,
                                                 const cv::Mat& right, const geometry::Rigid3d& world_from_cam_vo,
                                                 std::optional<loop::GridDepth>* grid_depth) const {
   const double max_jump_m = options_.loop.max_jump_m + options_.loop.max_jump_per_m * path_since_closing_m_;
@@ -134,7 +135,11 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int frame_in
   LoopAttempt a;
   a.keyframe_index = keyframe_index;
   const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(keyframe_index)];
-  a.verified = verifier_.Verify(left, keyframe, global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+  NeighbourhoodOptions neighbourhood;
+  neighbourhood.neighbours = options_.loop.verify_neighbour_keyframes;
+  neighbourhood.newest_keyframe = newest_candidate;
+  a.verified = verifier_.Verify(left, WithNeighbourLandmarks(global_map(), keyframe_index, rig_.camera, neighbourhood),
+                                global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
   a.message = a.verified.message;
   if (!a.verified.success) return a;
   if (a.verified.position_jump_m > max_jump_m || a.verified.rotation_jump_deg > max_turn_deg) {
@@ -178,7 +183,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
 
   start = std::chrono::steady_clock::now();
   std::optional<LoopAttempt> chosen;
-  if (vote.success) chosen = AttemptLoop(vote.keyframe_index, frame_index, left, right, world_from_cam_vo, grid_depth);
+  if (vote.success) chosen = AttemptLoop(vote.keyframe_index, vote.newest_candidate, frame_index, left, right, world_from_cam_vo, grid_depth);
   if ((!chosen || !chosen->acceptable) && options_.loop.verify_nearest_view) {
     // The voted keyframe failed a test (or there was none): the nearest views get their chance,
     // and the first that passes every test wins. One that only verifies replaces a voted keyframe
@@ -201,7 +206,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     }
     for (int nearest : views) {
       if (vote.success && nearest == vote.keyframe_index) continue;
-      LoopAttempt next = AttemptLoop(nearest, frame_index, left, right, world_from_cam_vo, grid_depth);
+      LoopAttempt next = AttemptLoop(nearest, vote.newest_candidate, frame_index, left, right, world_from_cam_vo, grid_depth);
       if (!chosen || next.acceptable || (next.verified.success && !chosen->verified.success)) chosen = std::move(next);
       if (chosen->acceptable) break;
     }

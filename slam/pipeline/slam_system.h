@@ -87,7 +87,8 @@ class SlamSystem {
   const loop::GridDepth& CurrentGridDepth(const cv::Mat& left, const cv::Mat& right,
                                           std::optional<loop::GridDepth>* grid_depth) const;
   // `grid_depth` as for CurrentGridDepth.
-  LoopAttempt AttemptLoop(int keyframe_index, int frame_index, const cv::Mat& left, const cv::Mat& right,
+  // `newest_candidate`: the newest keyframe old enough to be revisited (loop::VoteResult).
+  LoopAttempt AttemptLoop(int keyframe_index, int newest_candidate, int frame_index, const cv::Mat& left, const cv::Mat& right,
                           const geometry::Rigid3d& world_from_cam_vo, std::optional<loop::GridDepth>* grid_depth) const;
   void RunVoting(int frame_index, std::int64_t timestamp_ns, const cv::Mat& left, const cv::Mat& right,
                  std::optional<loop::GridDepth>* grid_depth, SlamFrameResult* result);
