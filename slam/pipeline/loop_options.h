@@ -61,7 +61,10 @@ struct LoopOptions {
   bool overlap_views_occlusion = false;
   // A candidate keyframe is verified with the landmarks of this many keyframes on each side of it
   // added (projected into its image, slam/pipeline/keyframe_neighbourhood.h; none newer than
-  // the voting's newest candidate). 0 = the keyframe's own landmarks only (the seed's rule).
+  // the voting's newest candidate). 0 = the keyframe's own landmarks only (the seed's rule). Off,
+  // because more landmarks also give chance alignments more to work with: office 5 laps, recall
+  // of revisit frames / precision, renders with seed 0 and seed 2: 95.3 % / 1.0 and 93.9 % / 1.0
+  // with 0; 95.9 % / 1.0 and 93.5 % / 0.999 with 1; 92.1 % / 0.999 and 94.3 % / 0.999 with 2.
   int verify_neighbour_keyframes = 0;
   // Viewpoint distance = position distance (m) + this many metres per radian of view rotation.
   double view_distance_m_per_rad = 1.0;
