@@ -188,24 +188,7 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
     // The voted keyframe failed a test (or there was none): the nearest views get their chance,
     // and the first that passes every test wins. One that only verifies replaces a voted keyframe
     // that did not even verify, so that the candidate reports how far it got.
-    std::vector<int> views;
-    if (vote.success) views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
-    if (options_.loop.overlap_views > 0) {
-      loop::OverlapViewsOptions overlap_views;
-      overlap_views.count = options_.loop.overlap_views;
-      overlap_views.min_overlap = options_.loop.min_view_overlap;
-      overlap_views.min_landmarks = options_.loop.verify.min_inliers;
-      overlap_views.min_separation_ns = static_cast<std::int64_t>(options_.loop.overlap_views_separation_s * 1e9);
-      for (int k : loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate,
-                                                 CurrentGridDepth(left, right, grid_depth), rig_.camera,
-                                                 world_from_cam_vo, overlap_views,
-                                                 options_.loop.overlap_views_occlusion ? &keyframe_grid_depths_ : nullptr,
-                                                 options_.loop.ViewOverlap())) {
-        if (std::find(views.begin(), views.end(), k) == views.end()) views.push_back(k);
-      }
-    }
-    for (int nearest : views) {
-      if (vote.success && nearest == vote.keyframe_index) continue;
+    for (int nearest : FallbackKeyframes(vote, world_from_cam_vo, left, right, grid_depth)) {
       LoopAttempt next = AttemptLoop(nearest, vote.newest_candidate, frame_index, left, right, world_from_cam_vo, grid_depth);
       if (!chosen || next.acceptable || (next.verified.success && !chosen->verified.success)) chosen = std::move(next);
       if (chosen->acceptable) break;
@@ -280,6 +263,29 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   }
   candidates_.push_back(candidate);
   result->loop = std::move(candidate);
+}
+
+std::vector<int> SlamSystem::FallbackKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam_vo,
+                                              const cv::Mat& left, const cv::Mat& right,
+                                              std::optional<loop::GridDepth>* grid_depth) const {
+  std::vector<int> views;
+  if (vote.success) views = NearestViewKeyframes(vote, world_from_cam_vo, options_.loop.nearest_views);
+  if (options_.loop.overlap_views > 0) {
+    loop::OverlapViewsOptions overlap_views;
+    overlap_views.count = options_.loop.overlap_views;
+    overlap_views.min_overlap = options_.loop.min_view_overlap;
+    overlap_views.min_landmarks = options_.loop.verify.min_inliers;
+    overlap_views.min_separation_ns = static_cast<std::int64_t>(options_.loop.overlap_views_separation_s * 1e9);
+    for (int k : loop::LargestOverlapKeyframes(global_map().keyframes(), vote.newest_candidate,
+                                               CurrentGridDepth(left, right, grid_depth), rig_.camera,
+                                               world_from_cam_vo, overlap_views,
+                                               options_.loop.overlap_views_occlusion ? &keyframe_grid_depths_ : nullptr,
+                                               options_.loop.ViewOverlap())) {
+      if (std::find(views.begin(), views.end(), k) == views.end()) views.push_back(k);
+    }
+  }
+  if (vote.success) std::erase(views, vote.keyframe_index);  // tried first
+  return views;
 }
 
 std::vector<int> SlamSystem::NearestViewKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam,

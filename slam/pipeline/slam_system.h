@@ -98,6 +98,12 @@ class SlamSystem {
   void KeepKeyframeGridDepths(int frame_index, const cv::Mat& left, const cv::Mat& right,
                               std::optional<loop::GridDepth>* grid_depth);
   void RunRelocalization(int frame_index, const cv::Mat& left, SlamFrameResult* result);
+  // The keyframes tried when the voted one fails or there is none (LoopOptions::verify_nearest_view),
+  // in order: the nearest views (with a vote), then those with the largest predicted overlap;
+  // the voted keyframe itself left out. `grid_depth` as for CurrentGridDepth.
+  std::vector<int> FallbackKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam_vo,
+                                     const cv::Mat& left, const cv::Mat& right,
+                                     std::optional<loop::GridDepth>* grid_depth) const;
   // The `count` eligible keyframes (LoopOptions::verify_nearest_view) nearest the pose, nearest first.
   std::vector<int> NearestViewKeyframes(const loop::VoteResult& vote, const geometry::Rigid3d& world_from_cam,
                                         int count) const;
