@@ -257,6 +257,37 @@ TEST(Texture, SixteenAtOnceWithMixedLevelsGivesTheBitsOfOneAtATime) {
   }
 }
 
+// Groups of sixteen neighbouring points like the renderer's 4x4 pixel blocks, on the fine
+// levels (the mixed-levels test above scatters its lanes), every 4th group straddling the
+// texture's right edge, where some lanes' right texel wraps around to column 0.
+TEST(Texture, SixteenNeighbouringPointsGiveTheBitsOfOneAtATime) {
+  const int width = 64, height = 64;
+  std::vector<Rgb> texels;
+  for (int i = 0; i < width * height; ++i) texels.push_back({Hash01(7 * i + 1), Hash01(7 * i + 2), Hash01(7 * i + 3)});
+  const Texture texture(width, height, texels);
+  constexpr int kGroups = 2000, kLanes = 16;
+  std::vector<float> u(kGroups * kLanes), v(u.size()), lod(u.size()), r(u.size()), g(u.size()), b(u.size());
+  for (int k = 0; k < kGroups; ++k) {
+    // Every 4th group starts half a texel left of the right edge, so some lanes wrap.
+    const float base_u = k % 4 == 0 ? 1.0f - 0.5f / width : 2.0f * Hash01(140000 + k) - 1.0f;
+    const float base_v = 2.0f * Hash01(141000 + k) - 1.0f;
+    const float shared_lod = 3.0f * Hash01(142000 + k) - 0.5f;  // fine levels, some <= 0
+    for (int i = 0; i < kLanes; ++i) {
+      const int at = kLanes * k + i;
+      u[at] = base_u + static_cast<float>(i % 4) * 0.7f / width;
+      v[at] = base_v + static_cast<float>(i / 4) * 0.7f / height;
+      lod[at] = shared_lod + 0.01f * static_cast<float>(i);
+    }
+  }
+  texture.SampleMany(u.data(), v.data(), lod.data(), static_cast<int>(u.size()), r.data(), g.data(), b.data());
+  for (std::size_t at = 0; at < u.size(); ++at) {
+    const Rgb one = texture.Sample(u[at], v[at], lod[at]);
+    ASSERT_EQ(r[at], one.r) << "point " << at << " (AVX-512 build: " << Texture::HasSample16() << ")";
+    ASSERT_EQ(g[at], one.g) << "point " << at;
+    ASSERT_EQ(b[at], one.b) << "point " << at;
+  }
+}
+
 TEST(Texture, WrapsManyRepeatsAndNegativeCoordinates) {
   const int size = 8;
   std::vector<Rgb> texels;
