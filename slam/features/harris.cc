@@ -5,6 +5,9 @@
 #include <cstdint>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "slam/features/harris_response.h"
 #include "slam/io/error.h"
@@ -124,7 +127,32 @@ std::vector<cv::Point2f> DetectHarrisCorners(const cv::Mat& grey_u8, const Harri
     const float* above = response.ptr<float>(y - 1);
     const float* row = response.ptr<float>(y);
     const float* below = response.ptr<float>(y + 1);
-    for (int x = border; x < width - border; ++x) {
+    int x = border;
+#if defined(__SSE2__)
+    // Four pixels at a time, the same comparisons negated (!(r < t) is _mm_cmpnlt_ps, NaN
+    // included), so the same candidates in the same order; the scalar scan was most of the time
+    // the selection took.
+    const __m128 limit = _mm_set1_ps(threshold);
+    for (; x + 4 <= width - border; x += 4) {
+      const __m128 r = _mm_loadu_ps(row + x);
+      __m128 keep = _mm_cmpnlt_ps(r, limit);
+      keep = _mm_and_ps(keep, _mm_cmpnlt_ps(r, _mm_loadu_ps(row + x - 1)));
+      keep = _mm_and_ps(keep, _mm_cmpnle_ps(r, _mm_loadu_ps(row + x + 1)));
+      keep = _mm_and_ps(keep, _mm_cmpnlt_ps(r, _mm_loadu_ps(above + x - 1)));
+      keep = _mm_and_ps(keep, _mm_cmpnlt_ps(r, _mm_loadu_ps(above + x)));
+      keep = _mm_and_ps(keep, _mm_cmpnlt_ps(r, _mm_loadu_ps(above + x + 1)));
+      keep = _mm_and_ps(keep, _mm_cmpnle_ps(r, _mm_loadu_ps(below + x - 1)));
+      keep = _mm_and_ps(keep, _mm_cmpnle_ps(r, _mm_loadu_ps(below + x)));
+      keep = _mm_and_ps(keep, _mm_cmpnle_ps(r, _mm_loadu_ps(below + x + 1)));
+      int mask = _mm_movemask_ps(keep);
+      while (mask != 0) {
+        const int lane = __builtin_ctz(static_cast<unsigned>(mask));
+        candidates.push_back({row[x + lane], x + lane, y});
+        mask &= mask - 1;
+      }
+    }
+#endif
+    for (; x < width - border; ++x) {
       const float r = row[x];
       if (r < threshold) continue;
       // Strict on one side and non-strict on the other, so a plateau keeps exactly one pixel.

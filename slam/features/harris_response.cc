@@ -49,6 +49,90 @@ __attribute__((target_clones("avx2", "default"))) float RowMaximum(const float* 
   return std::bit_cast<float>(best);
 }
 
+// Row r's gradient products summed over 3 columns (the default block), from grey rows
+// reflect(r - 1), r, reflect(r + 1): the 3x3 Sobel of cv::Sobel(..., BORDER_REFLECT_101) as sums of
+// integers, so the same values as the planes below in one cache-resident pass. `vertical_sum`,
+// `vertical_difference`: scratch of width + 2.
+__attribute__((target_clones("avx2", "default"))) void Block3RowSums(const std::uint8_t* above, const std::uint8_t* row,
+                                                                    const std::uint8_t* below, int width,
+                                                                    std::int32_t* __restrict vertical_sum,
+                                                                    std::int32_t* __restrict vertical_difference,
+                                                                    std::int32_t* __restrict products,
+                                                                    std::int32_t* __restrict xx, std::int32_t* __restrict xy,
+                                                                    std::int32_t* __restrict yy) {
+  // Columns -1 and width reflected (BORDER_REFLECT_101) into slots 0 and width + 1.
+  for (int x = 0; x < width; ++x) {
+    vertical_sum[x + 1] = above[x] + 2 * row[x] + below[x];
+    vertical_difference[x + 1] = below[x] - above[x];
+  }
+  vertical_sum[0] = vertical_sum[2];
+  vertical_difference[0] = vertical_difference[2];
+  vertical_sum[width + 1] = vertical_sum[width - 1];
+  vertical_difference[width + 1] = vertical_difference[width - 1];
+  std::int32_t* p_xx = products;
+  std::int32_t* p_xy = products + width;
+  std::int32_t* p_yy = products + 2 * static_cast<size_t>(width);
+  for (int x = 0; x < width; ++x) {
+    const std::int32_t u = vertical_sum[x + 2] - vertical_sum[x];
+    const std::int32_t v = vertical_difference[x] + 2 * vertical_difference[x + 1] + vertical_difference[x + 2];
+    p_xx[x] = u * u;
+    p_xy[x] = u * v;
+    p_yy[x] = v * v;
+  }
+  const std::int32_t* planes[3] = {p_xx, p_xy, p_yy};
+  std::int32_t* outs[3] = {xx, xy, yy};
+  for (int p = 0; p < 3; ++p) {
+    const std::int32_t* source = planes[p];
+    std::int32_t* out = outs[p];
+    out[0] = source[1] + source[0] + source[1];
+    for (int x = 1; x + 1 < width; ++x) out[x] = source[x - 1] + source[x] + source[x + 1];
+    out[width - 1] = source[width - 2] + source[width - 1] + source[width - 2];
+  }
+}
+
+// out = a + b + c (one product plane of three rows: the vertical window of the default block).
+__attribute__((target_clones("avx2", "default"))) void AddRows(const std::int32_t* a, const std::int32_t* b,
+                                                              const std::int32_t* c, int width,
+                                                              std::int32_t* __restrict out) {
+  for (int x = 0; x < width; ++x) out[x] = a[x] + b[x] + c[x];
+}
+
+// The default 3x3 block in one pass over the rows, with the row sums of three rows in a ring
+// instead of whole-image Sobel images and product planes: the same integers (sums of exact
+// integer terms do not depend on their order), so the same response, at a third of the memory
+// traffic that made the general path below the larger part of the corner stage.
+void ComputeHarrisResponseBlock3(const cv::Mat& grey_u8, double harris_k, double scale4, cv::Mat* response,
+                                 float* max_response) {
+  const int width = grey_u8.cols, height = grey_u8.rows;
+  thread_local std::vector<std::int32_t> scratch;
+  const size_t w = static_cast<size_t>(width);
+  scratch.resize(2 * (w + 2) + 3 * w + 9 * w + 3 * w);
+  std::int32_t* const vertical_sum = scratch.data();
+  std::int32_t* const vertical_difference = vertical_sum + w + 2;
+  std::int32_t* const products = vertical_difference + w + 2;
+  std::int32_t* const ring = products + 3 * w;  // 3 rows x 3 planes
+  std::int32_t* const window = ring + 9 * w;     // 3 planes
+  auto ring_row = [&](int r, int plane) { return ring + (static_cast<size_t>(r % 3) * 3 + plane) * w; };
+  auto grey_row = [&](int r) { return grey_u8.ptr<std::uint8_t>(Reflect101(r, height)); };
+  auto fill = [&](int r) {
+    Block3RowSums(grey_row(r - 1), grey_row(r), grey_row(r + 1), width, vertical_sum, vertical_difference, products,
+                  ring_row(r, 0), ring_row(r, 1), ring_row(r, 2));
+  };
+  response->create(height, width, CV_32FC1);
+  fill(0);
+  fill(1);
+  float max_value = 0;
+  for (int y = 0; y < height; ++y) {
+    if (y >= 1 && y + 1 < height) fill(y + 1);
+    const int up = Reflect101(y - 1, height), down = Reflect101(y + 1, height);
+    for (int p = 0; p < 3; ++p) AddRows(ring_row(up, p), ring_row(y, p), ring_row(down, p), width, window + p * w);
+    float* out = response->ptr<float>(y);
+    ResponseRow(window, window + w, window + 2 * w, width, harris_k, scale4, out);
+    max_value = RowMaximum(out, width, max_value);
+  }
+  if (max_response != nullptr) *max_response = max_value;
+}
+
 }  // namespace
 
 void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double harris_k, cv::Mat* response,
@@ -57,6 +141,14 @@ void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double har
   LB_CHECK(block_size_px >= 2 && block_size_px <= 31, "block size out of [2, 31]");
   const int width = grey_u8.cols, height = grey_u8.rows, block = block_size_px, anchor = block_size_px / 2;
   LB_CHECK(anchor < width && anchor < height, "image smaller than the Harris block");
+  // cv::cornerHarris scales the Sobel output by 1 / (4 block 255); its response is that scale to
+  // the fourth times the integer one.
+  const double scale = 1.0 / (4.0 * block * 255.0);
+  const double scale4 = scale * scale * scale * scale;
+  if (block == 3) {
+    ComputeHarrisResponseBlock3(grey_u8, harris_k, scale4, response, max_response);
+    return;
+  }
   // Buffers kept per thread: fresh megabyte allocations page-fault on every frame.
   thread_local cv::Mat dx, dy;
   thread_local std::vector<std::int32_t> row_sums;  // 3 planes: horizontal window sums of xx, xy, yy
@@ -84,13 +176,6 @@ void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double har
     for (int p = 0; p < 3; ++p) {
       const std::int32_t* source = products.data() + static_cast<size_t>(p) * width;
       std::int32_t* out = row_sums.data() + p * plane + static_cast<size_t>(y) * width;
-      if (block == 3 && width >= 2) {
-        // The default window, without the running sum's bookkeeping.
-        out[0] = source[1] + source[0] + source[1];
-        for (int x = 1; x + 1 < width; ++x) out[x] = source[x - 1] + source[x] + source[x + 1];
-        out[width - 1] = source[width - 2] + source[width - 1] + source[width - 2];
-        continue;
-      }
       // extended[j] = source[reflect(j - anchor)] for j in [0, width + block - 1).
       for (int j = 0; j < width + block - 1; ++j) extended[static_cast<size_t>(j)] = source[Reflect101(j - anchor, width)];
       std::int32_t sum = 0;
@@ -103,10 +188,6 @@ void ComputeHarrisResponse(const cv::Mat& grey_u8, int block_size_px, double har
     }
   }
   // Vertical window sums as running column sums over reflected row indices, then the response.
-  // cv::cornerHarris scales the Sobel output by 1 / (4 block 255); its response is that scale to
-  // the fourth times the integer one.
-  const double scale = 1.0 / (4.0 * block * 255.0);
-  const double scale4 = scale * scale * scale * scale;
   response->create(height, width, CV_32FC1);
   std::vector<std::int32_t> column(3 * static_cast<size_t>(width), 0);
   std::int32_t* col_a = column.data();

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "slam/io/error.h"
+#include "slam/loop/affine_warp.h"
 #include "slam/loop/fast_atan2.h"
 
 namespace loopbench::loop {
@@ -32,6 +33,33 @@ __attribute__((target_clones("avx2", "default"))) void GradientRow(const float* 
     magnitude[u] = std::sqrt(gx * gx + gy * gy) * column_weight[u] * row_weight;
     const float bin = static_cast<float>(FastAtan2(gy, gx)) * bins_per_rad;
     orientation[u] = bin < 0 ? bin + kOrientationBins : bin;
+  }
+}
+
+// For u in [1, cols - 1): the trilinear votes of the pixel's weighted magnitude into its 2 x 2
+// cells and 2 orientation bins, w = magnitude wy wx times (1 - fo) and fo, in the order and
+// association of the serial form (so the same bits), and its lower orientation bin (mod 8: the
+// bin may round up to exactly kOrientationBins).
+__attribute__((target_clones("avx2", "default"))) void SpreadVotes(const float* magnitude, const float* orientation,
+                                                                  const float* column_lower, const float* column_upper,
+                                                                  float row_lower, float row_upper, int cols,
+                                                                  float* votes, int* lower_bin) {
+  for (int u = 1; u < cols - 1; ++u) {
+    const float weighted = magnitude[u];
+    const float bin = orientation[u];
+    const int o0 = static_cast<int>(bin);
+    const float fo = bin - static_cast<float>(o0);
+    lower_bin[u] = o0 & (kOrientationBins - 1);
+    const float wy[2] = {row_lower, row_upper};
+    const float wx[2] = {column_lower[u], column_upper[u]};
+    float* vote = votes + static_cast<size_t>(u) * 8;
+    for (int dy = 0; dy < 2; ++dy) {
+      for (int dx = 0; dx < 2; ++dx) {
+        const float w = weighted * wy[dy] * wx[dx];
+        vote[(dy * 2 + dx) * 2] = w * (1 - fo);
+        vote[(dy * 2 + dx) * 2 + 1] = w * fo;
+      }
+    }
   }
 }
 
@@ -70,9 +98,9 @@ cv::Mat CanonicalPatch(const ImagePyramid& pyramid, const Circle& circle, double
   const double c = std::cos(orientation_rad) * step, s = std::sin(orientation_rad) * step;
   // Inverse map: patch (u, v) relative to its centre -> level pixel centre + step R(theta) (u, v).
   const cv::Matx23d patch_to_level(c, -s, centre.x - (c * half - s * half), s, c, centre.y - (s * half + c * half));
+  // cv::warpAffine's bits (INTER_LINEAR, BORDER_REPLICATE) without its setup cost (affine_warp.h).
   cv::Mat patch;
-  cv::warpAffine(pyramid.levels[static_cast<size_t>(level)], patch, patch_to_level, cv::Size(side, side),
-                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  WarpAffineLinearReplicate(pyramid.levels[static_cast<size_t>(level)], patch_to_level, cv::Size(side, side), &patch);
   return patch;
 }
 
@@ -153,28 +181,33 @@ cv::Mat CircleSiftDescriptor(const ImagePyramid& pyramid, const Circle& circle, 
   std::vector<float> column_weight(static_cast<size_t>(cols));
   for (int u = 0; u < cols; ++u) column_weight[static_cast<size_t>(u)] = axis[static_cast<size_t>(u)].weight;
   std::vector<float> magnitude(static_cast<size_t>(cols)), orientation(static_cast<size_t>(cols));
+  std::vector<float> column_lower(static_cast<size_t>(cols)), column_upper(static_cast<size_t>(cols));
+  for (int u = 0; u < cols; ++u) {
+    column_lower[static_cast<size_t>(u)] = 1 - axis[static_cast<size_t>(u)].fraction;
+    column_upper[static_cast<size_t>(u)] = axis[static_cast<size_t>(u)].fraction;
+  }
+  // The eight votes of every pixel of a row, [pixel][dy][dx][o0 or o1], and its lower orientation
+  // bin: computed in a second branch-free loop, so that only the additions stay serial.
+  std::vector<float> votes(static_cast<size_t>(cols) * 8);
+  std::vector<int> lower_bin(static_cast<size_t>(cols));
   for (int v = 1; v < patch.rows - 1; ++v) {
     const Axis& row = axis[static_cast<size_t>(v)];
     if (!row.inside) continue;
     GradientRow(patch.ptr<float>(v - 1), patch.ptr<float>(v), patch.ptr<float>(v + 1), column_weight.data(), row.weight,
                 bins_per_rad, cols, magnitude.data(), orientation.data());
+    SpreadVotes(magnitude.data(), orientation.data(), column_lower.data(), column_upper.data(), 1 - row.fraction,
+                row.fraction, cols, votes.data(), lower_bin.data());
     for (int u = 1; u < cols - 1; ++u) {
       const Axis& column = axis[static_cast<size_t>(u)];
       if (!column.inside) continue;
-      const float weighted = magnitude[static_cast<size_t>(u)];
-      const float bin = orientation[static_cast<size_t>(u)];
-      int o0 = static_cast<int>(bin);
-      const float fo = bin - static_cast<float>(o0);
-      o0 &= kOrientationBins - 1;  // the bin may round up to exactly kOrientationBins
+      const float* vote = votes.data() + static_cast<size_t>(u) * 8;
+      const int o0 = lower_bin[static_cast<size_t>(u)];
       const int o1 = (o0 + 1) & (kOrientationBins - 1);
-      const float wy[2] = {1 - row.fraction, row.fraction};
-      const float wx[2] = {1 - column.fraction, column.fraction};
       for (int dy = 0; dy < 2; ++dy) {
         float* cells = padded + ((row.cell + dy) * kPadded + column.cell) * kOrientationBins;
         for (int dx = 0; dx < 2; ++dx) {
-          const float w = weighted * wy[dy] * wx[dx];
-          cells[dx * kOrientationBins + o0] += w * (1 - fo);
-          cells[dx * kOrientationBins + o1] += w * fo;
+          cells[dx * kOrientationBins + o0] += vote[(dy * 2 + dx) * 2];
+          cells[dx * kOrientationBins + o1] += vote[(dy * 2 + dx) * 2 + 1];
         }
       }
     }

@@ -8,6 +8,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "slam/io/error.h"
+#include "slam/loop/affine_warp.h"
 #include "slam/loop/circle_corroboration.h"
 #include "slam/loop/circle_descriptor.h"
 #include "slam/loop/fast_atan2.h"
@@ -104,11 +105,11 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
   const cv::Point2d t = circle_b.centre_px + cv::Point2d(c * (offset.x - circle_a.centre_px.x) - s * (offset.y - circle_a.centre_px.y),
                                                          s * (offset.x - circle_a.centre_px.x) + c * (offset.y - circle_a.centre_px.y));
   const cv::Matx23d patch_to_b(c, -s, t.x, s, c, t.y);
+  // cv::warpAffine's bytes (INTER_LINEAR, zero border) without its setup cost (affine_warp.h).
   cv::Mat patch_b;
-  cv::warpAffine(grey_b, patch_b, patch_to_b, roi.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                 cv::Scalar(0));
+  WarpAffineLinearZero(grey_b, patch_to_b, roi.size(), &patch_b);
 
-  std::vector<cv::Point2f> start, forward, backward;
+  std::vector<cv::Point2f> start, forward;
   for (const int corner : corners) start.push_back(corners_a[static_cast<size_t>(corner)] - cv::Point2f(offset));
   forward = start;
   const cv::Size window(options.klt_window_px, options.klt_window_px);
@@ -117,30 +118,48 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
   std::vector<uchar> status_forward, status_backward;
   std::vector<float> error;
   // Both patches' pyramids once, for the forward and the backward pass (each pass would otherwise
-  // build both again: on patches this small the pyramids cost more than the tracking).
+  // build both again: on patches this small the pyramids cost more than the tracking). Patch b's
+  // without the Scharr derivatives: only the backward pass tracks from it, and when it runs it
+  // computes the same derivatives itself (calcOpticalFlowPyrLK does for a pyramid without them),
+  // so a circle whose tracks all fail forward never pays for them.
   std::vector<cv::Mat> pyramid_a, pyramid_b;
-  const int levels = std::min(cv::buildOpticalFlowPyramid(patch_a, pyramid_a, window, options.klt_pyramid_levels),
-                              cv::buildOpticalFlowPyramid(patch_b, pyramid_b, window, options.klt_pyramid_levels));
+  const int levels = std::min(
+      cv::buildOpticalFlowPyramid(patch_a, pyramid_a, window, options.klt_pyramid_levels),
+      cv::buildOpticalFlowPyramid(patch_b, pyramid_b, window, options.klt_pyramid_levels, /*withDerivatives=*/false));
   cv::calcOpticalFlowPyrLK(pyramid_a, pyramid_b, start, forward, status_forward, error, window, levels, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
-  backward = forward;
-  cv::calcOpticalFlowPyrLK(pyramid_b, pyramid_a, forward, backward, status_backward, error, window, levels, criteria,
-                           cv::OPTFLOW_USE_INITIAL_FLOW);
 
+  // The tests on the forward track alone come first: only its survivors (about half) are tracked
+  // back. KLT tracks every point on its own, so leaving points out changes no other's track.
   const int ncc_half = options.ncc_window_px / 2;
-  const cv::Size ncc_size(options.ncc_window_px, options.ncc_window_px);
+  const double border_b = ncc_half * std::max(1.0, scale) + 1;
+  std::vector<size_t> survivors;
+  std::vector<cv::Point2f> survivor_forward;
   for (size_t k = 0; k < start.size(); ++k) {
-    if (!status_forward[k] || !status_backward[k]) continue;
+    if (!status_forward[k]) continue;
     const cv::Point2f p = forward[k];
-    if (cv::norm(backward[k] - start[k]) > options.klt_max_forward_backward_px) continue;
     if (scale * cv::norm(p - start[k]) > options.klt_max_shift_px) continue;
     if (p.x < margin || p.y < margin || p.x > roi.width - 1 - margin || p.y > roi.height - 1 - margin) continue;
     const cv::Point2d in_b(c * p.x - s * p.y + t.x, s * p.x + c * p.y + t.y);
-    const double border_b = ncc_half * std::max(1.0, scale) + 1;
     if (in_b.x < border_b || in_b.y < border_b || in_b.x > grey_b.cols - 1 - border_b ||
         in_b.y > grey_b.rows - 1 - border_b) {
       continue;
     }
+    survivors.push_back(k);
+    survivor_forward.push_back(p);
+  }
+  if (survivors.empty()) return tracks;
+  std::vector<cv::Point2f> backward = survivor_forward;
+  cv::calcOpticalFlowPyrLK(pyramid_b, pyramid_a, survivor_forward, backward, status_backward, error, window, levels,
+                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+
+  const cv::Size ncc_size(options.ncc_window_px, options.ncc_window_px);
+  for (size_t i = 0; i < survivors.size(); ++i) {
+    const size_t k = survivors[i];
+    if (!status_backward[i]) continue;
+    if (cv::norm(backward[i] - start[k]) > options.klt_max_forward_backward_px) continue;
+    const cv::Point2f p = survivor_forward[i];
+    const cv::Point2d in_b(c * p.x - s * p.y + t.x, s * p.x + c * p.y + t.y);
     cv::Mat window_a, window_b;
     cv::getRectSubPix(patch_a, ncc_size, start[k], window_a, CV_32F);
     cv::getRectSubPix(patch_b, ncc_size, p, window_b, CV_32F);
