@@ -75,6 +75,30 @@ inline uchar ZeroBorderPixel(const cv::Mat& src, int fixed_x, int fixed_y) {
   return static_cast<uchar>(((kTabSize - fy) * top + fy * bottom + (1 << (kBlendBits - 1))) >> kBlendBits);
 }
 
+// Eight destination pixels' source coordinates in 1/32 px fixed point (fixed_x, fixed_y), their
+// integer parts (sx, sy), and whether all eight have their four taps inside the image
+// (-1 < s < size - 1 on both axes); shared by both AVX2 rows.
+struct Lanes8 {
+  __m256i fixed_x, fixed_y, sx, sy;
+  bool all_inside;
+};
+__attribute__((target("avx2"))) inline Lanes8 LaneCoordinatesAvx2(__m256i vx0, __m256i vy0, const int* adelta,
+                                                                   const int* bdelta, __m256i max_x, __m256i max_y) {
+  Lanes8 l;
+  l.fixed_x = _mm256_srai_epi32(_mm256_add_epi32(vx0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta))),
+                                kAbBits - kInterBits);
+  l.fixed_y = _mm256_srai_epi32(_mm256_add_epi32(vy0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta))),
+                                kAbBits - kInterBits);
+  l.sx = _mm256_srai_epi32(l.fixed_x, kInterBits);
+  l.sy = _mm256_srai_epi32(l.fixed_y, kInterBits);
+  const __m256i minus_one = _mm256_set1_epi32(-1);
+  const __m256i inside = _mm256_and_si256(
+      _mm256_and_si256(_mm256_cmpgt_epi32(l.sx, minus_one), _mm256_cmpgt_epi32(max_x, l.sx)),
+      _mm256_and_si256(_mm256_cmpgt_epi32(l.sy, minus_one), _mm256_cmpgt_epi32(max_y, l.sy)));
+  l.all_inside = _mm256_movemask_epi8(inside) == -1;
+  return l;
+}
+
 // The row loop, 8 pixels at a time with AVX2 where all 8 have their four taps inside the image
 // (the same integers: (32 - f) a + f b = 32 a + f (b - a)); the rest pixel by pixel.
 __attribute__((target("avx2"))) void ZeroBorderRowAvx2(const cv::Mat& src, int x0, int y0, const int* adelta,
@@ -84,21 +108,14 @@ __attribute__((target("avx2"))) void ZeroBorderRowAvx2(const cv::Mat& src, int x
   const auto* base = reinterpret_cast<const int*>(src.data);
   const __m256i vx0 = _mm256_set1_epi32(x0), vy0 = _mm256_set1_epi32(y0);
   const __m256i max_x = _mm256_set1_epi32(width - 1), max_y = _mm256_set1_epi32(height - 1);
-  const __m256i minus_one = _mm256_set1_epi32(-1), byte = _mm256_set1_epi32(0xFF);
+  const __m256i byte = _mm256_set1_epi32(0xFF);
   const __m256i fraction = _mm256_set1_epi32(kTabSize - 1), vstep = _mm256_set1_epi32(step);
   const __m256i half = _mm256_set1_epi32(1 << (kBlendBits - 1));
   int x = 0;
   for (; x + 8 <= n; x += 8) {
-    const __m256i fixed_x = _mm256_srai_epi32(
-        _mm256_add_epi32(vx0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta + x))), kAbBits - kInterBits);
-    const __m256i fixed_y = _mm256_srai_epi32(
-        _mm256_add_epi32(vy0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta + x))), kAbBits - kInterBits);
-    const __m256i sx = _mm256_srai_epi32(fixed_x, kInterBits), sy = _mm256_srai_epi32(fixed_y, kInterBits);
-    // Inside: -1 < s < size - 1 on both axes.
-    const __m256i inside = _mm256_and_si256(
-        _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus_one), _mm256_cmpgt_epi32(max_x, sx)),
-        _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus_one), _mm256_cmpgt_epi32(max_y, sy)));
-    if (_mm256_movemask_epi8(inside) != -1) {
+    const Lanes8 lanes = LaneCoordinatesAvx2(vx0, vy0, adelta + x, bdelta + x, max_x, max_y);
+    const __m256i fixed_x = lanes.fixed_x, fixed_y = lanes.fixed_y, sx = lanes.sx, sy = lanes.sy;
+    if (!lanes.all_inside) {
       alignas(32) int fx_s[8], fy_s[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(fx_s), fixed_x);
       _mm256_store_si256(reinterpret_cast<__m256i*>(fy_s), fixed_y);
@@ -195,20 +212,14 @@ __attribute__((target("avx2"))) void ReplicateRowAvx2(const cv::Mat& src, const 
   const auto* base = reinterpret_cast<const float*>(src.data);
   const __m256i vx0 = _mm256_set1_epi32(x0), vy0 = _mm256_set1_epi32(y0);
   const __m256i max_x = _mm256_set1_epi32(width - 1), max_y = _mm256_set1_epi32(height - 1);
-  const __m256i minus_one = _mm256_set1_epi32(-1), fraction = _mm256_set1_epi32(kTabSize - 1);
+  const __m256i fraction = _mm256_set1_epi32(kTabSize - 1);
   const __m256i vstep = _mm256_set1_epi32(step), one_i = _mm256_set1_epi32(1);
   const __m256 scale = _mm256_set1_ps(1.f / kTabSize), one = _mm256_set1_ps(1.f);
   int x = 0;
   for (; x + 8 <= n; x += 8) {
-    const __m256i fixed_x = _mm256_srai_epi32(
-        _mm256_add_epi32(vx0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(adelta + x))), kAbBits - kInterBits);
-    const __m256i fixed_y = _mm256_srai_epi32(
-        _mm256_add_epi32(vy0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bdelta + x))), kAbBits - kInterBits);
-    const __m256i sx = _mm256_srai_epi32(fixed_x, kInterBits), sy = _mm256_srai_epi32(fixed_y, kInterBits);
-    const __m256i inside = _mm256_and_si256(
-        _mm256_and_si256(_mm256_cmpgt_epi32(sx, minus_one), _mm256_cmpgt_epi32(max_x, sx)),
-        _mm256_and_si256(_mm256_cmpgt_epi32(sy, minus_one), _mm256_cmpgt_epi32(max_y, sy)));
-    if (_mm256_movemask_epi8(inside) != -1) {
+    const Lanes8 lanes = LaneCoordinatesAvx2(vx0, vy0, adelta + x, bdelta + x, max_x, max_y);
+    const __m256i fixed_x = lanes.fixed_x, fixed_y = lanes.fixed_y, sx = lanes.sx, sy = lanes.sy;
+    if (!lanes.all_inside) {
       alignas(32) int fx_s[8], fy_s[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(fx_s), fixed_x);
       _mm256_store_si256(reinterpret_cast<__m256i*>(fy_s), fixed_y);
