@@ -135,6 +135,7 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
   const double border_b = ncc_half * std::max(1.0, scale) + 1;
   std::vector<size_t> survivors;
   std::vector<cv::Point2f> survivor_forward;
+  std::vector<cv::Point2d> survivor_in_b;  // the forward track in image b's pixels
   for (size_t k = 0; k < start.size(); ++k) {
     if (!status_forward[k]) continue;
     const cv::Point2f p = forward[k];
@@ -147,6 +148,7 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
     }
     survivors.push_back(k);
     survivor_forward.push_back(p);
+    survivor_in_b.push_back(in_b);
   }
   if (survivors.empty()) return tracks;
   std::vector<cv::Point2f> backward = survivor_forward;
@@ -159,7 +161,7 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
     if (!status_backward[i]) continue;
     if (cv::norm(backward[i] - start[k]) > options.klt_max_forward_backward_px) continue;
     const cv::Point2f p = survivor_forward[i];
-    const cv::Point2d in_b(c * p.x - s * p.y + t.x, s * p.x + c * p.y + t.y);
+    const cv::Point2d& in_b = survivor_in_b[i];
     cv::Mat window_a, window_b;
     cv::getRectSubPix(patch_a, ncc_size, start[k], window_a, CV_32F);
     cv::getRectSubPix(patch_b, ncc_size, p, window_b, CV_32F);

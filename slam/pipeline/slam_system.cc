@@ -135,11 +135,16 @@ SlamSystem::LoopAttempt SlamSystem::AttemptLoop(int keyframe_index, int newest_c
   LoopAttempt a;
   a.keyframe_index = keyframe_index;
   const odometry::Keyframe& keyframe = global_map().keyframes()[static_cast<size_t>(keyframe_index)];
-  NeighbourhoodOptions neighbourhood;
-  neighbourhood.neighbours = options_.loop.verify_neighbour_keyframes;
-  neighbourhood.newest_keyframe = newest_candidate;
-  a.verified = verifier_.Verify(left, WithNeighbourLandmarks(global_map(), keyframe_index, rig_.camera, neighbourhood),
-                                global_map(), world_from_cam_vo, static_cast<std::uint64_t>(frame_index));
+  // A widened copy only when neighbours are asked for: the keyframe itself otherwise, uncopied.
+  std::optional<odometry::Keyframe> widened;
+  if (options_.loop.verify_neighbour_keyframes > 0) {
+    NeighbourhoodOptions neighbourhood;
+    neighbourhood.neighbours = options_.loop.verify_neighbour_keyframes;
+    neighbourhood.newest_keyframe = newest_candidate;
+    widened = WithNeighbourLandmarks(global_map(), keyframe_index, rig_.camera, neighbourhood);
+  }
+  a.verified = verifier_.Verify(left, widened ? *widened : keyframe, global_map(), world_from_cam_vo,
+                                static_cast<std::uint64_t>(frame_index));
   a.message = a.verified.message;
   if (!a.verified.success) return a;
   if (a.verified.position_jump_m > max_jump_m || a.verified.rotation_jump_deg > max_turn_deg) {

@@ -10,7 +10,7 @@
 namespace loopbench::loop {
 namespace {
 
-// Bitwise equality of two CV_32FC1 images of the same size.
+// Rows that differ in any bit between two CV_32FC1 images of the same size (0 = bitwise equal).
 int CountDifferentBits(const cv::Mat& a, const cv::Mat& b) {
   int different = 0;
   for (int y = 0; y < a.rows; ++y) {
