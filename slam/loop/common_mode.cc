@@ -21,15 +21,20 @@ CommonModeOptions ReadCommonModeOptions(const nlohmann::json& object, const std:
   io::JsonFields fields(object, path, source);
   fields.Read("max_components", &options.max_components);
   fields.Read("min_entropy_gain", &options.min_entropy_gain);
+  fields.Read("min_sign_coherence", &options.min_sign_coherence);
   fields.Read("enabled", &options.enabled);
   fields.Finish();
   if (options.max_components < 0) throw InputError(source, path + ".max_components", "expected a count >= 0");
   if (!(options.min_entropy_gain >= 0)) throw InputError(source, path + ".min_entropy_gain", "expected a value >= 0");
+  if (!(options.min_sign_coherence >= 0 && options.min_sign_coherence <= 1)) {
+    throw InputError(source, path + ".min_sign_coherence", "expected a fraction in [0, 1]");
+  }
   return options;
 }
 
 nlohmann::json ToJson(const CommonModeOptions& options) {
-  return {{"max_components", options.max_components}, {"min_entropy_gain", options.min_entropy_gain}, {"enabled", options.enabled}};
+  return {{"max_components", options.max_components}, {"min_entropy_gain", options.min_entropy_gain},
+          {"min_sign_coherence", options.min_sign_coherence}, {"enabled", options.enabled}};
 }
 
 CommonModeResult RemoveCommonMode(const Eigen::MatrixXd& matrix, const CommonModeOptions& options) {
@@ -68,9 +73,16 @@ CommonModeResult RemoveCommonMode(const Eigen::MatrixXd& matrix, const CommonMod
     }
     result.entropies.push_back(h);
   }
-  result.removed = best_k;
   for (int m = 0; m < best_k; ++m) {
     const Eigen::VectorXd v = solver.eigenvectors().col(order[m]);
+    const double l1 = v.cwiseAbs().sum();
+    const double coherence = l1 > 0 ? std::abs(v.sum()) / l1 : 0.0;
+    result.coherences.push_back(coherence);
+    if (coherence < options.min_sign_coherence) {
+      ++result.skipped;
+      continue;
+    }
+    ++result.removed;
     result.cleaned.noalias() -= lambda(order[m]) * v * v.transpose();
   }
   return result;

@@ -36,16 +36,22 @@ struct LoopGeometryOptions {
   // Re-fits of the 3-D alignment on its inliers.
   int alignment_iterations = 5;
   // Quality check of the final alignment: enough 3-D inliers, a small RMS residual, and a
-  // refined rotation that agrees with the essential matrix's.
+  // refined rotation that agrees with the essential matrix's. 0.2 m and 15 deg (were 0.1 m and
+  // 10 deg): the lobby's revisits see walls 5-15 m away, whose stereo depth error alone is
+  // decimetres, and 42 of its true significant pairs failed the RMS test, 30 the rotation test;
+  // with both loosened lobby's recall of accepted loops rose 0.377 -> 0.439 (office 0.640 -> 0.645),
+  // and the view-overlap test of the sequence detector (min_view_overlap) rejects the
+  // geometrically right pairs that are not revisits.
   int min_aligned_inliers = 12;
-  double max_rms_m = 0.1;
+  double max_rms_m = 0.2;
   // The essential matrix's rotation is the less reliable of the two: revisits 0.1-0.3 m apart
   // at 2-4 m depth are a short baseline, where the 5-point solution blurs R with t. At 5 deg,
   // 41 of the 238 true office_320 candidates failed here although their 3-D alignment was good
   // (median error 1.3 deg, 8 cm against ground truth); at 10 deg the office recall of accepted
   // loops rises 0.43 -> 0.49 and lobby's 0.16 -> 0.19, while the two badly aligned twin_corridors
-  // pairs this test exists for (17 deg apart, 14-18 deg off ground truth) are still rejected.
-  double max_rotation_disagreement_deg = 10.0;
+  // pairs this test exists for (17 deg apart, 14-18 deg off ground truth) are still rejected, at
+  // 15 deg too (above).
+  double max_rotation_disagreement_deg = 15.0;
   // Features per image for the geometry (0 = all).
   BowFeatureOptions features = {1000, 0.03};
   // How the right image is matched for depth (seed 000's 1-D KLT by default).

@@ -24,9 +24,12 @@ void SequenceDetectorOptions::Check() const {
   if (!(min_verified_fraction >= 0 && min_verified_fraction <= 1)) fail("min_verified_fraction", "expected a fraction in [0, 1]");
   if (!(look_alike_ratio >= 0 && look_alike_ratio <= 1)) fail("look_alike_ratio", "expected a ratio in [0, 1]");
   if (!(look_alike_overlap > 0 && look_alike_overlap <= 1)) fail("look_alike_overlap", "expected a fraction in (0, 1]");
+  if (!(min_view_overlap >= 0 && min_view_overlap <= 1)) fail("min_view_overlap", "expected a fraction in [0, 1]");
+  view_overlap.Check();
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
   features.Check();
   common_mode.Check();
+  standardize.Check();
   sequence.Check();
   significance.Check();
   geometry.Check();
@@ -45,9 +48,11 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("min_verified_fraction", &o.min_verified_fraction);
   fields.Read("look_alike_ratio", &o.look_alike_ratio);
   fields.Read("look_alike_overlap", &o.look_alike_overlap);
+  fields.Read("min_view_overlap", &o.min_view_overlap);
   fields.Read("detector_name", &o.detector_name);
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
   o.common_mode = ReadCommonModeOptions(fields.Child("common_mode"), path + ".common_mode", source);
+  o.standardize = ReadStandardizeOptions(fields.Child("standardize"), path + ".standardize", source);
   o.sequence = ReadSequenceOptions(fields.Child("sequence"), path + ".sequence", source);
   o.significance = ReadSignificanceOptions(fields.Child("significance"), path + ".significance", source);
   o.geometry = ReadLoopGeometryOptions(fields.Child("geometry"), path + ".geometry", source);
@@ -65,9 +70,11 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"min_verified_fraction", o.min_verified_fraction},
           {"look_alike_ratio", o.look_alike_ratio},
           {"look_alike_overlap", o.look_alike_overlap},
+          {"min_view_overlap", o.min_view_overlap},
           {"detector_name", o.detector_name},
           {"features", ToJson(o.features)},
           {"common_mode", ToJson(o.common_mode)},
+          {"standardize", ToJson(o.standardize)},
           {"sequence", ToJson(o.sequence)},
           {"significance", ToJson(o.significance)},
           {"geometry", ToJson(o.geometry)}};
@@ -108,7 +115,7 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
   Eigen::MatrixXd banded = result.similarity;
   ZeroDiagonalBand(banded, options.diagonal_band);
   result.common_mode = RemoveCommonMode(banded, options.common_mode);
-  result.cleaned = std::move(result.common_mode.cleaned);
+  result.cleaned = StandardizeSimilarity(result.common_mode.cleaned, options.diagonal_band, options.standardize);
   result.common_mode.cleaned.resize(0, 0);
   result.sequences = FindSequences(result.cleaned, options.sequence);
   if (options.significance.enabled) result.null = ShuffleNull(result.cleaned, options.sequence, options.significance);
@@ -158,6 +165,15 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     return it->second;
   };
+  std::map<int, GridDepth> grid_depths;
+  auto grid_depth_of = [&](int frame) -> const GridDepth& {
+    auto it = grid_depths.find(frame);
+    if (it == grid_depths.end()) {
+      it = grid_depths.emplace(frame, EstimateGridDepth(dataset.Left(frame), dataset.Right(frame), dataset.info().rig,
+                                                        features::StereoMatchOptions{}, options.view_overlap)).first;
+    }
+    return it->second;
+  };
   std::map<int, int> index_in_sequence;
   for (AppearanceCandidate& c : result.candidates) {
     if (!c.significant) continue;
@@ -167,10 +183,20 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features_of(c.match_frame), features_of(c.query_frame), options.geometry);
     c.verified = g.success;
-    c.accepted = g.success;
+    if (g.success && options.min_view_overlap > 0) {
+      const GridDepth& query_grid = grid_depth_of(c.query_frame);
+      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, dataset.info().rig.camera, g.query_from_match.Inverse(),
+                                                               options.view_overlap, &grid_depth_of(c.match_frame));
+      c.view_overlap = overlap.overlap;
+      if (overlap.overlap < options.min_view_overlap) {
+        c.verified = false;
+        c.message = "view overlap below min_view_overlap";
+      }
+    }
+    c.accepted = c.verified;
     c.inliers = g.aligned_inliers;
     c.query_from_match = g.query_from_match;
-    c.message = g.message;
+    if (c.message.empty()) c.message = g.message;
     c.matches = g.matches;
     c.essential_inliers = g.essential_inliers;
     c.rms_m = g.rms_m;
@@ -222,6 +248,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                             c.query_from_match.translation.z(), c.query_from_match.rotation.x(),
                             c.query_from_match.rotation.y(), c.query_from_match.rotation.z(),
                             c.query_from_match.rotation.w()}},
+                          {"view_overlap", c.view_overlap},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

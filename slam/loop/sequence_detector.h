@@ -14,8 +14,10 @@
 #include "slam/loop/common_mode.h"
 #include "slam/loop/loop_geometry.h"
 #include "slam/loop/significance.h"
+#include "slam/loop/similarity_standardize.h"
 #include "slam/loop/smith_waterman.h"
 #include "slam/loop/tfidf.h"
+#include "slam/loop/view_overlap.h"
 #include "slam/loop/vocabulary.h"
 
 namespace loopbench::loop {
@@ -41,15 +43,26 @@ struct SequenceDetectorOptions {
   double look_alike_overlap = 0.5;
   // A significant sequence's verified pairs are accepted only when at least min_verified_pairs
   // of its pairs verified, and at least min_verified_fraction of those tried (1 and 0 = any). A
-  // true revisit verifies along most of its length (office_320: 22 to 48 pairs, 65-85 % of each
-  // sequence); twin_corridors' look-alike sequences, which share some identical parts, verify
-  // here and there: 1 of 32 pairs (p = 4e-7, 320x240 at 10 Hz) and 4 of 31 (p = 3e-5, at 2 Hz).
+  // true revisit verifies along most of its length; a look-alike only where the identical parts
+  // are. Measured with today's pipeline (320x240): true sequences verify 72-97 % of their pairs
+  // on the office, 53-69 % on the lobby (30 deg yaw offsets); twin_corridors' look-alike
+  // sequences 30-52 %, and the one that no stronger sequence claims (frames 670-825 against
+  // 260-410, p = 9e-6) 39 %: at 0.25 it was accepted (19 false loops), at 0.5 none is.
   int min_verified_pairs = 3;
-  double min_verified_fraction = 0.25;
+  double min_verified_fraction = 0.5;
+  // A verified pair is accepted only when the views overlap by at least this much, estimated
+  // from the query frame's own stereo depth on eval's grid moved by the pair's loop pose, with
+  // the occlusion test against the match frame's grid depth (slam/loop/view_overlap.h, as voting
+  // does with loop.min_view_overlap). Why: the geometry verifies views that share a few walls
+  // without being revisits by the dataset's definition (overlap >= 0.3): on the lobby such pairs
+  // (eval overlap 0.24-0.27) were the only false loops. 0 = off.
+  double min_view_overlap = 0.32;
+  ViewOverlapOptions view_overlap;
   // Detector name in loops.json.
   std::string detector_name = "sequence";
   BowFeatureOptions features;
   CommonModeOptions common_mode;
+  StandardizeOptions standardize;
   SequenceOptions sequence;
   SignificanceOptions significance;
   LoopGeometryOptions geometry;
@@ -80,12 +93,13 @@ struct AppearanceCandidate {
   int essential_inliers = 0;
   double rms_m = 0;
   double rotation_disagreement_deg = 0;
+  double view_overlap = -1;  // the estimate (-1: not computed)
 };
 
 struct SequenceDetectorResult {
   std::vector<int> frames;          // the dataset frame of each matrix row
   Eigen::MatrixXd similarity;       // raw M
-  Eigen::MatrixXd cleaned;          // after band zeroing and common-mode removal
+  Eigen::MatrixXd cleaned;          // after band zeroing, common-mode removal and standardisation
   CommonModeResult common_mode;     // (cleaned moved out)
   std::vector<Sequence> sequences;
   std::vector<double> p_values;     // per sequence

@@ -1,3 +1,4 @@
+#include <cstdlib>
 #include "slam/loop/significance.h"
 
 #include <algorithm>
@@ -58,13 +59,20 @@ double NullDistribution::PValue(double eta) const {
   return (static_cast<double>(above) + 1.0) / (static_cast<double>(maxima.size()) + 1.0);
 }
 
-Eigen::MatrixXd ShuffleRowsAndColumns(const Eigen::MatrixXd& matrix, std::uint64_t seed, int shuffle) {
+Eigen::MatrixXd ShuffleRowsAndColumns(const Eigen::MatrixXd& matrix, std::uint64_t seed, int shuffle, int min_separation) {
   const int n = static_cast<int>(matrix.rows());
+  const int m = static_cast<int>(matrix.cols());
   const std::vector<int> rows = Permutation(n, seed, 2 * static_cast<std::uint64_t>(shuffle));
-  const std::vector<int> cols = Permutation(static_cast<int>(matrix.cols()), seed, 2 * static_cast<std::uint64_t>(shuffle) + 1);
+  const std::vector<int> cols = Permutation(m, seed, 2 * static_cast<std::uint64_t>(shuffle) + 1);
+  // Only when some column is far enough from every row can the walk below end.
+  const bool exclude = min_separation > 0 && m > 2 * min_separation;
   Eigen::MatrixXd out(matrix.rows(), matrix.cols());
-  for (int i = 0; i < matrix.rows(); ++i) {
-    for (int j = 0; j < matrix.cols(); ++j) out(i, j) = matrix(rows[i], cols[j]);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < m; ++j) {
+      int c = cols[j];
+      for (int k = 1; exclude && std::abs(rows[i] - c) < min_separation; ++k) c = cols[(j + k) % m];
+      out(i, j) = matrix(rows[i], c);
+    }
   }
   return out;
 }
@@ -72,7 +80,7 @@ Eigen::MatrixXd ShuffleRowsAndColumns(const Eigen::MatrixXd& matrix, std::uint64
 NullDistribution ShuffleNull(const Eigen::MatrixXd& matrix, const SequenceOptions& sequence, const SignificanceOptions& options) {
   NullDistribution null;
   for (int s = 0; s < options.num_shuffles; ++s) {
-    null.maxima.push_back(BestSequenceScore(ShuffleRowsAndColumns(matrix, options.seed, s), sequence));
+    null.maxima.push_back(BestSequenceScore(ShuffleRowsAndColumns(matrix, options.seed, s, sequence.min_separation), sequence));
   }
   null.fit = FitGumbel(null.maxima);
   return null;

@@ -55,9 +55,10 @@ double Pass(const Eigen::MatrixXd& m, const SequenceOptions& o, bool reverse, co
         const double previous = grid.h[static_cast<size_t>(pi) * n + pj];
         if (previous <= 0) continue;  // no path ends there: this cell would start one
         const bool stop = kSteps[k].penalty == 2;
-        const int run = (scores && !stop) ? 0 : grid.gap[static_cast<size_t>(pi) * n + pj] + 1;
+        const bool earns = !stop || o.stop_scores;
+        const int run = (scores && earns) ? 0 : grid.gap[static_cast<size_t>(pi) * n + pj] + 1;
         if (run > o.max_gap) continue;  // alpha allows short gaps, not bridges to unrelated streaks
-        const double candidate = previous + (stop ? 0.0 : s) - penalty[kSteps[k].penalty];
+        const double candidate = previous + (earns ? s : 0.0) - penalty[kSteps[k].penalty];
         if (candidate > value) value = candidate, from = static_cast<std::int8_t>(k), gap = static_cast<std::uint16_t>(run);
       }
       // A path starts at a cell that scores on its own.
@@ -102,6 +103,7 @@ SequenceOptions ReadSequenceOptions(const nlohmann::json& object, const std::str
   fields.Read("block_radius", &options.block_radius);
   fields.Read("max_gap", &options.max_gap);
   fields.Read("reverse", &options.reverse);
+  fields.Read("stop_scores", &options.stop_scores);
   fields.Finish();
   io::CheckOptionsAt(options, path, source);
   return options;
@@ -110,7 +112,8 @@ SequenceOptions ReadSequenceOptions(const nlohmann::json& object, const std::str
 nlohmann::json ToJson(const SequenceOptions& o) {
   return {{"match_offset", o.match_offset},   {"gap_penalty", o.gap_penalty},     {"speed_penalty", o.speed_penalty},
           {"stop_penalty", o.stop_penalty},   {"min_separation", o.min_separation}, {"min_length", o.min_length},
-          {"max_sequences", o.max_sequences}, {"block_radius", o.block_radius}, {"max_gap", o.max_gap},   {"reverse", o.reverse}};
+          {"max_sequences", o.max_sequences}, {"block_radius", o.block_radius}, {"max_gap", o.max_gap},   {"reverse", o.reverse},
+          {"stop_scores", o.stop_scores}};
 }
 
 double BestSequenceScore(const Eigen::MatrixXd& matrix, const SequenceOptions& options) {

@@ -11,9 +11,15 @@
 //                 H_{i-2,j-1} + s_ij - speed_penalty,                   A faster
 //                 H_{i-1,j} - stop_penalty,                             B stopped: one-to-many
 //                 H_{i,j-1} - stop_penalty)                             A stopped
-// A one-to-many step earns no similarity, only its penalty, so a box (one image similar to many)
-// accumulates no more than its diagonal: a streak of the same length. A path may cross at most
-// max_gap consecutive non-scoring cells. With `reverse`
+// In the seed's reading a one-to-many step earns no similarity, only its penalty, so a box (one
+// image similar to many) accumulates no more than its diagonal (stop_scores off). With
+// stop_scores (the default) a one-to-many step earns its cell's s_ij too, minus stop_penalty:
+// the office's reversed lap makes streaks with vertical runs (one view of the forward lap is the
+// best match of 5-20 positions of the reversed one, measured on office_320), which the seed's
+// model cut into pieces too short to be significant. A box then earns at most 2b - 1 of its
+// b x b cells on a staircase, and the row/column standardisation before the search
+// (slam/loop/similarity_standardize.h) already takes out the rows that are similar to everything.
+// A path may cross at most max_gap consecutive non-scoring cells. With `reverse`
 // the column steps are mirrored (j + 1 instead of j - 1): a place revisited in the opposite direction.
 #pragma once
 
@@ -26,12 +32,13 @@
 namespace loopbench::loop {
 
 struct SequenceOptions {
-  // Subtracted from every (cleaned) similarity: unrelated pairs must score below zero so that
-  // streaks stand out and random alignments die out. Measured on office_320 (corridor
-  // vocabulary): 0.05 lets shuffled matrices align (null Gumbel location 3.9) and recall at 100 %
-  // precision is 0.32; 0.1 brings the null to 0.55 and recall to 0.67; 0.15 and 0.2 cut real
-  // streaks short (0.54, 0.34).
-  double match_offset = 0.1;
+  // Subtracted from every (cleaned, standardised) similarity: unrelated pairs must score below
+  // zero so that streaks stand out and random alignments die out. Measured with today's
+  // pipeline on office_320 and lobby_320 (1 spp, default vocabulary; recall of accepted loops):
+  // 0.1 lets shuffled matrices align (office null location 14) and accepts almost nothing;
+  // 0.15: office 0.36, lobby 0.20; 0.2: 0.645 / 0.442; 0.25 see README. (Before the
+  // standardisation the matrix had other units, and 0.1 was best.)
+  double match_offset = 0.2;
   // alpha: the most a single unmatched pair costs inside a sequence (gaps: occlusion, blur).
   double gap_penalty = 0.05;
   // Consecutive non-scoring cells (below match_offset, or one-to-many steps) a sequence may
@@ -39,8 +46,9 @@ struct SequenceOptions {
   int max_gap = 3;
   // Extra cost of a (1, 2) or (2, 1) step: a change of speed between the two traversals.
   double speed_penalty = 0.02;
-  // Extra cost of a (1, 0) or (0, 1) step: one image matched to several (boxes, a stopped vehicle).
-  double stop_penalty = 0.1;
+  // Extra cost of a (1, 0) or (0, 1) step: one image matched to several (boxes, a stopped
+  // vehicle, the reversed lap's vertical runs). Small, since such a step now earns its cell.
+  double stop_penalty = 0.02;
   // Cells with i - j below this (in matrix rows) are not loops and score nothing.
   int min_separation = 10;
   // Sequences covering fewer pairs than this are dropped.
@@ -54,6 +62,9 @@ struct SequenceOptions {
   int block_radius = 2;
   // Also search anti-diagonal streaks (revisits in the opposite direction).
   bool reverse = true;
+  // A one-to-many step earns its cell's similarity too (minus stop_penalty), instead of only
+  // paying the penalty (the seed's reading, off). See the file comment for why.
+  bool stop_scores = true;
 
   void Check() const;
 };

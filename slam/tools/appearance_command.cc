@@ -11,6 +11,7 @@
 
 #include "slam/io/dataset.h"
 #include "slam/io/error.h"
+#include "slam/io/file_bytes.h"
 #include "slam/io/json_file.h"
 #include "slam/loop/sequence_detector.h"
 #include "slam/loop/similarity_matrix.h"
@@ -27,7 +28,27 @@ struct AppearanceArgs {
   std::string config_file;
   std::vector<std::string> overrides;
   int frame_step = 0;
+  bool matrices = false;
 };
+
+// M and the cleaned matrix as CSV (header: the dataset frame of each column; one row per
+// frame, its frame first), for analysis outside loopbench. Written to a temporary name and
+// renamed, like every output.
+void WriteMatrixCsv(const Eigen::MatrixXd& matrix, const std::vector<int>& frames, const std::filesystem::path& file) {
+  std::string text = "frame";
+  for (int f : frames) text += "," + std::to_string(f);
+  text += "\n";
+  char cell[32];
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    text += std::to_string(frames[static_cast<size_t>(i)]);
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j) {
+      std::snprintf(cell, sizeof(cell), ",%.6g", matrix(i, j));
+      text += cell;
+    }
+    text += "\n";
+  }
+  io::WriteFileAtomic(file, text);
+}
 
 int Run(const AppearanceArgs& args) {
   const nlohmann::json config = io::LoadConfig(args.config_file, args.overrides);
@@ -49,6 +70,10 @@ int Run(const AppearanceArgs& args) {
   const loop::SequenceDetectorResult result = loop::DetectAppearanceLoops(dataset, vocabulary, options);
   loop::WriteSimilarityPng(result.similarity, out / "similarity.png");
   loop::WriteSimilarityPng(result.cleaned, out / "similarity_clean.png");
+  if (args.matrices) {
+    WriteMatrixCsv(result.similarity, result.frames, out / "similarity.csv");
+    WriteMatrixCsv(result.cleaned, result.frames, out / "similarity_clean.csv");
+  }
   io::WriteJsonFileAtomic(out / "appearance_candidates.json", loop::CandidateDiagnosticsJson(result));
   io::WriteJsonFileAtomic(out / "loops.json", loop::LoopsJson(result, options.detector_name));
   nlohmann::json sequences = nlohmann::json::array();
@@ -91,6 +116,7 @@ std::function<int()> Setup(CLI::App& app) {
   app.add_option("--vocab", args->vocab, "vocabulary file (loopbench-slam vocab train)")->required();
   app.add_option("--out", args->out, "output folder")->required();
   app.add_option("--frame-step", args->frame_step, "use every k-th frame (overrides loop.appearance.frame_step)");
+  app.add_flag("--matrices", args->matrices, "also write similarity.csv and similarity_clean.csv (the matrices' values)");
   app.add_option("--config", args->config_file, "JSON config; reads loop.appearance");
   app.add_option("--set", args->overrides, "override: loop.appearance.sequence.match_offset=0.05");
   return [args]() { return Run(*args); };

@@ -4,22 +4,22 @@ guard that really matters there accepts false loops.
 
 The guards overlap, so each is removed from a configuration that needs it:
 - defaults: significance bound 0.5 % (the seed's), a sequence's pairs accepted only when at
-  least 3 and 25 % of them verify (min_verified_pairs, min_verified_fraction);
-- no_verified_fraction: the defaults without that rule;
+  least 3 and 50 % of them verify (min_verified_pairs, min_verified_fraction);
+- no_verified_fraction: the defaults without that rule; no_look_alike: no_verified_fraction
+  without look-alike suppression;
 - seed_guards: the seed's guards alone (no verified-fraction rule), at the 1e-8 bound they need
-  then; no_look_alike, no_common_mode, no_significance and neither remove one more from it.
-Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 86 / 0,
-no_verified_fraction 90 / 4 (a look-alike sequence at p = 3e-5 with 4 of its 31 pairs
-verified), seed_guards 86 / 0, no_look_alike 90 / 4, no_common_mode 89 / 0, no_significance
-90 / 4, neither 105 / 13.
-So asserted: defaults and seed_guards accept none; no_verified_fraction, no_look_alike,
-no_significance and neither accept at least one false loop; neither accepts more than
-no_significance (common-mode removal cuts the false loops when the significance test does not
-guard). The look-alike sequence that no_look_alike accepts has p = 2.4e-9, below the 1e-8
-bound, so the significance test alone does not stop it. Not asserted: no_common_mode alone
-accepts none, because the shuffle null then carries the common mode too (Gumbel location ~30
-instead of ~0.85) and rejects every sequence but the true lap; the significance test masks the
-missing removal. Printed, not asserted.
+  then; no_common_mode, no_significance and neither remove one more from it.
+Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false), with the standardised
+matrix and the sign-coherent common mode (slam/loop/similarity_standardize.h, common_mode.h):
+defaults 183 / 0, seed_guards 183 / 0, no_verified_fraction 191 / 8, no_look_alike 202 / 19,
+no_common_mode 181 / 0, no_significance 197 / 10, neither 198 / 11.
+So asserted: defaults and seed_guards accept none; no_verified_fraction, no_significance and
+neither accept at least one false loop; no_look_alike accepts more than no_verified_fraction
+(look-alike suppression cuts the false loops when the verified-fraction rule does not guard);
+neither accepts more than no_significance (common-mode removal cuts the false loops when the
+significance test does not guard). Not asserted: no_common_mode alone accepts none, because the
+shuffle null then carries the common mode too and rejects every sequence but the true lap; the
+significance test masks the missing removal. Printed, not asserted.
 Exit 1 with one line per failed check."""
 import argparse
 import os
@@ -46,9 +46,12 @@ def main():
     for variant in ("defaults", "seed_guards"):
         if false_loops[variant] != 0:
             failures.append("%s accept %d false loops (must be 0)" % (variant, false_loops[variant]))
-    for variant in ("no_verified_fraction", "no_look_alike", "no_significance", "neither"):
+    for variant in ("no_verified_fraction", "no_significance", "neither"):
         if false_loops[variant] < 1:
             failures.append("%s accepts no false loop (the step it removes would be unneeded here)" % variant)
+    if not false_loops["no_look_alike"] > false_loops["no_verified_fraction"]:
+        failures.append("without the verified-fraction rule, look-alike suppression no longer cuts the false loops (%d with it, %d without)"
+                        % (false_loops["no_verified_fraction"], false_loops["no_look_alike"]))
     if not false_loops["neither"] > false_loops["no_significance"]:
         failures.append("without the significance test, common-mode removal no longer cuts the false loops (%d with it, %d without)"
                         % (false_loops["no_significance"], false_loops["neither"]))

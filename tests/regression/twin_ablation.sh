@@ -36,7 +36,8 @@ run "$work/sim.log" "$sim" render --scene "$root/scenes/twin_corridors.json" --t
 
 # The ablations remove one guard each from the seed's guards alone: the significance bound they
 # need without the verified-fraction rule (1e-8), and that rule off. no_verified_fraction removes
-# the rule from the defaults (the seed's 0.5 % bound) instead.
+# the rule from the defaults (the seed's 0.5 % bound) instead, and no_look_alike removes
+# look-alike suppression from no_verified_fraction.
 seed=(--set loop.appearance.significance.max_p_value=1e-8 --set loop.appearance.min_verified_pairs=1
       --set loop.appearance.min_verified_fraction=0)
 for variant in defaults seed_guards no_verified_fraction no_look_alike no_common_mode no_significance neither; do
@@ -44,7 +45,8 @@ for variant in defaults seed_guards no_verified_fraction no_look_alike no_common
     defaults) set_args=() ;;
     seed_guards) set_args=("${seed[@]}") ;;
     no_verified_fraction) set_args=(--set loop.appearance.min_verified_pairs=1 --set loop.appearance.min_verified_fraction=0) ;;
-    no_look_alike) set_args=("${seed[@]}" --set loop.appearance.look_alike_ratio=0) ;;
+    no_look_alike) set_args=(--set loop.appearance.min_verified_pairs=1 --set loop.appearance.min_verified_fraction=0
+                             --set loop.appearance.look_alike_ratio=0) ;;
     no_common_mode) set_args=("${seed[@]}" --set loop.appearance.common_mode.enabled=false) ;;
     no_significance) set_args=("${seed[@]}" --set loop.appearance.significance.enabled=false) ;;
     neither) set_args=("${seed[@]}" --set loop.appearance.common_mode.enabled=false --set loop.appearance.significance.enabled=false) ;;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 
 #include "slam/loop/significance.h"
@@ -50,6 +52,29 @@ TEST(Significance, StreakIsSignificantNoiseIsNot) {
   EXPECT_GT(noise_null.PValue(BestSequenceScore(noise, sequence)), options.max_p_value);
   // Deterministic: same seed, same maxima.
   EXPECT_EQ(ShuffleNull(loop, sequence, options).maxima, null.maxima);
+}
+
+// The sequence search never scores cells of images close in time (|i - j| < min_separation);
+// they are the matrix's highest (neighbours look alike), so a shuffle that scattered them over
+// the matrix would raise the null with values no real sequence can use.
+TEST(Significance, ShufflesDoNotDrawCellsTheSearchNeverScores) {
+  const int n = 80, separation = 10;
+  Eigen::MatrixXd m(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) m(i, j) = std::abs(i - j) < separation ? 100.0 : 0.01 * ((i * 7 + j * 3) % 11);
+  }
+  for (int shuffle = 0; shuffle < 5; ++shuffle) {
+    const Eigen::MatrixXd drawn = ShuffleRowsAndColumns(m, 1, shuffle, separation);
+    EXPECT_LT(drawn.maxCoeff(), 1.0) << shuffle;
+    // Without the exclusion the near-diagonal values are scattered everywhere.
+    EXPECT_EQ(ShuffleRowsAndColumns(m, 1, shuffle).maxCoeff(), 100.0) << shuffle;
+  }
+  SequenceOptions sequence;
+  sequence.min_separation = separation;
+  SignificanceOptions options;
+  options.num_shuffles = 20;
+  const NullDistribution null = ShuffleNull(m, sequence, options);
+  for (double eta : null.maxima) EXPECT_LT(eta, 1.0);
 }
 
 }  // namespace

@@ -53,7 +53,9 @@ TEST(SmithWaterman, ReverseTraversalAndBoxes) {
   for (int i = 100; i < 110; ++i) {
     for (int j = 0; j < 10; ++j) m(i, j) = m(j, i) = 0.3;
   }
+  // The seed's model: a one-to-many step earns nothing.
   SequenceOptions options;
+  options.stop_scores = false;
   const std::vector<Sequence> sequences = FindSequences(m, options);
   ASSERT_GE(sequences.size(), 2u);
   EXPECT_TRUE(sequences[0].reversed);
@@ -63,6 +65,55 @@ TEST(SmithWaterman, ReverseTraversalAndBoxes) {
   EXPECT_NEAR(sequences[1].eta, 10 * (0.3 - options.match_offset), 1e-12);
   options.reverse = false;
   EXPECT_NEAR(BestSequenceScore(m, options), 10 * (0.3 - options.match_offset), 1e-12);
+}
+
+// A streak with a vertical run, as the office's reversed lap makes them: rows 60..67 match
+// columns 10..17, rows 68..75 all match column 17 (the earlier traversal's view that best matches
+// eight positions of the later one), rows 76..83 match 18..25.
+Eigen::MatrixXd StreakWithVerticalRun() {
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(100, 100);
+  auto put = [&](int i, int j) { m(i, j) = m(j, i) = 0.8; };
+  for (int t = 0; t < 8; ++t) put(60 + t, 10 + t);
+  for (int t = 0; t < 8; ++t) put(68 + t, 17);
+  for (int t = 0; t < 8; ++t) put(76 + t, 18 + t);
+  return m;
+}
+
+TEST(SmithWaterman, OneToManyStepsThatScoreKeepAStreakWithAVerticalRunWhole) {
+  const Eigen::MatrixXd m = StreakWithVerticalRun();
+  SequenceOptions options;  // stop_scores on (the default)
+  ASSERT_TRUE(options.stop_scores);
+  const std::vector<Sequence> sequences = FindSequences(m, options);
+  ASSERT_FALSE(sequences.empty());
+  const Sequence& whole = sequences[0];
+  EXPECT_EQ(whole.pairs.front(), std::make_pair(60, 10));
+  EXPECT_EQ(whole.pairs.back(), std::make_pair(83, 25));
+  EXPECT_EQ(whole.pairs.size(), 24u);  // every cell of the streak, the vertical run included
+  EXPECT_NEAR(whole.eta, 24 * (0.8 - options.match_offset) - 8 * options.stop_penalty, 1e-12);
+  // Without: a stop step only pays, and more than max_gap of them in a row end the path, so the
+  // best path skirts the run (through gaps and speed steps) and leaves half of it out.
+  options.stop_scores = false;
+  const std::vector<Sequence> skirting = FindSequences(m, options);
+  ASSERT_FALSE(skirting.empty());
+  int on_run = 0;
+  for (const auto& [i, j] : skirting[0].pairs) on_run += (j == 17 && i >= 68 && i <= 75);
+  EXPECT_LE(on_run, 4);
+  EXPECT_LT(skirting[0].eta, 0.7 * whole.eta);
+}
+
+TEST(SmithWaterman, ABoxScoresAtMostItsCellsOnAStaircase) {
+  // A 10 x 10 box of 0.3: with scoring stop steps a path may zig-zag through it, but it earns at
+  // most 2 * 10 - 1 cells, each paying stop_penalty on a one-to-many step.
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(120, 120);
+  for (int i = 100; i < 110; ++i) {
+    for (int j = 0; j < 10; ++j) m(i, j) = m(j, i) = 0.3;
+  }
+  SequenceOptions options;
+  options.reverse = false;
+  const double per_cell = 0.3 - options.match_offset;
+  const double eta = BestSequenceScore(m, options);
+  EXPECT_GE(eta, 10 * per_cell - 1e-12);
+  EXPECT_LE(eta, 19 * per_cell - 9 * options.stop_penalty + 1e-12);
 }
 
 TEST(SmithWaterman, IgnoresTheDiagonalBand) {

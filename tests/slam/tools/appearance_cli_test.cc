@@ -73,11 +73,15 @@ class AppearanceCli : public ::testing::Test {
   static fs::path Vocab() { return Dir() / "small.vocab"; }
   // `run --vocab` over the revisit dataset into `out`: voting off, so every loop in loops.json is
   // the appearance pass's; 16 keyframes are too few for the shuffle test to reach its p-value
-  // bound, so significance is off.
+  // bound, so significance is off. One wall passed twice is not a multi-lap matrix: there the
+  // sign-coherence rule keeps components that carry the wall's texture everywhere and
+  // no sequence reaches the default match offset, so the plumbing test removes what the entropy rule picks
+  // (min_sign_coherence 0), as before the rule existed.
   static CommandResult RunWithPass(const fs::path& out, const std::string& more_arguments = "") {
     return RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " + Vocab().string() +
                        " --quiet --set loop.vote_enabled=false --set loop.appearance.sequence.min_separation=3"
-                       " --set loop.appearance.significance.enabled=false --set loop.appearance.frame_step=1" +
+                       " --set loop.appearance.significance.enabled=false --set loop.appearance.frame_step=1"
+                       " --set loop.appearance.common_mode.min_sign_coherence=0" +
                        more_arguments,
                    Dir());
   }
