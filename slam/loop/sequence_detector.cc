@@ -1,6 +1,7 @@
 #include "slam/loop/sequence_detector.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <map>
 #include <set>
 
@@ -26,6 +27,8 @@ void SequenceDetectorOptions::Check() const {
   if (!(look_alike_overlap > 0 && look_alike_overlap <= 1)) fail("look_alike_overlap", "expected a fraction in (0, 1]");
   if (!(min_view_overlap >= 0 && min_view_overlap <= 1)) fail("min_view_overlap", "expected a fraction in [0, 1]");
   view_overlap.Check();
+  if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
+  if (!(near_min_displacement_m >= 0)) fail("near_min_displacement_m", "expected a distance >= 0");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
   features.Check();
   common_mode.Check();
@@ -49,6 +52,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("look_alike_ratio", &o.look_alike_ratio);
   fields.Read("look_alike_overlap", &o.look_alike_overlap);
   fields.Read("min_view_overlap", &o.min_view_overlap);
+  fields.Read("near_revisit_s", &o.near_revisit_s);
+  fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
   fields.Read("detector_name", &o.detector_name);
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
   o.common_mode = ReadCommonModeOptions(fields.Child("common_mode"), path + ".common_mode", source);
@@ -71,6 +76,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"look_alike_ratio", o.look_alike_ratio},
           {"look_alike_overlap", o.look_alike_overlap},
           {"min_view_overlap", o.min_view_overlap},
+          {"near_revisit_s", o.near_revisit_s},
+          {"near_min_displacement_m", o.near_min_displacement_m},
           {"detector_name", o.detector_name},
           {"features", ToJson(o.features)},
           {"common_mode", ToJson(o.common_mode)},
@@ -104,6 +111,28 @@ std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const s
     }
   }
   return look_alike;
+}
+
+Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
+                                   const SequenceOptions& sequence) {
+  const int n = static_cast<int>(matrix.rows());
+  std::vector<double> valid;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j + sequence.min_separation <= i; ++j) valid.push_back(matrix(i, j));
+  }
+  Eigen::MatrixXd masked = matrix;
+  if (valid.empty()) return masked;
+  std::nth_element(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(valid.size() / 2), valid.end());
+  const double neutral = valid[valid.size() / 2];
+  const int r = sequence.block_radius;
+  for (const auto& pairs : explained) {
+    for (const auto& [i, j] : pairs) {
+      for (int a = std::max(0, i - r); a <= std::min(n - 1, i + r); ++a) {
+        for (int b = std::max(0, j - r); b <= std::min(n - 1, j + r); ++b) masked(a, b) = masked(b, a) = neutral;
+      }
+    }
+  }
+  return masked;
 }
 
 SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, const std::vector<int>& frames, int num_words,
@@ -174,13 +203,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     return it->second;
   };
-  std::map<int, int> index_in_sequence;
-  for (AppearanceCandidate& c : result.candidates) {
-    if (!c.significant) continue;
-    if (index_in_sequence[c.sequence]++ % options.verify_step != 0) {
-      c.accepted = false;
-      continue;
-    }
+  auto verify = [&](AppearanceCandidate& c) {
     const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features_of(c.match_frame), features_of(c.query_frame), options.geometry);
     c.verified = g.success;
     if (g.success && options.min_view_overlap > 0) {
@@ -193,6 +216,11 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
         c.message = "view overlap below min_view_overlap";
       }
     }
+    const double apart_s = (c.query_frame - c.match_frame) / dataset.info().frame_rate_hz;
+    if (c.verified && apart_s < options.near_revisit_s && g.query_from_match.translation.norm() <= options.near_min_displacement_m) {
+      c.verified = false;
+      c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
+    }
     c.accepted = c.verified;
     c.inliers = g.aligned_inliers;
     c.query_from_match = g.query_from_match;
@@ -201,22 +229,63 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.essential_inliers = g.essential_inliers;
     c.rms_m = g.rms_m;
     c.rotation_disagreement_deg = g.rotation_disagreement_deg;
+  };
+  const size_t num_sequences = result.sequences.size();
+  std::vector<bool> geometry_run(num_sequences, false);
+  std::vector<int> verified_pairs(num_sequences, 0), tried_pairs(num_sequences, 0);
+  auto confirmed = [&](size_t s) {
+    return geometry_run[s] && verified_pairs[s] >= options.min_verified_pairs &&
+           verified_pairs[s] >= options.min_verified_fraction * static_cast<double>(tried_pairs[s]);
+  };
+  for (int round = 0;; ++round) {
+    // The geometry of every significant sequence not verified yet (every verify_step-th pair).
+    bool verified_new = false;
+    for (size_t s = 0; s < num_sequences; ++s) {
+      if (geometry_run[s] || !options.significance.Accepts(result.p_values[s])) continue;
+      geometry_run[s] = verified_new = true;
+      int index = 0;
+      for (AppearanceCandidate& c : result.candidates) {
+        if (c.sequence != static_cast<int>(s)) continue;
+        if (index++ % options.verify_step != 0) {
+          c.accepted = false;
+          continue;
+        }
+        verify(c);
+        verified_pairs[s] += c.verified;
+        tried_pairs[s] += !c.message.empty();
+      }
+    }
+    if (!verified_new || !options.significance.enabled || round >= options.significance.step_down_rounds) break;
+    // Step down: the null of the sequences still waiting is the matrix without the loops already
+    // confirmed (SignificanceOptions::step_down_rounds).
+    std::vector<std::vector<std::pair<int, int>>> explained;
+    for (size_t s = 0; s < num_sequences; ++s) {
+      if (confirmed(s)) explained.push_back(result.sequences[s].pairs);
+    }
+    const Eigen::MatrixXd masked = MaskExplainedCells(result.cleaned, explained, options.sequence);
+    result.null = ShuffleNull(masked, options.sequence, options.significance);
+    ++result.step_down_rounds;
+    bool newly_significant = false;
+    for (size_t s = 0; s < num_sequences; ++s) {
+      if (geometry_run[s]) continue;
+      result.p_values[s] = result.null.PValue(result.sequences[s].eta);
+      newly_significant = newly_significant || options.significance.Accepts(result.p_values[s]);
+    }
+    for (AppearanceCandidate& c : result.candidates) {
+      const size_t s = static_cast<size_t>(c.sequence);
+      if (geometry_run[s]) continue;
+      c.p_value = result.p_values[s];
+      c.score = 1.0 - c.p_value;
+      c.significant = c.accepted = options.significance.Accepts(c.p_value);
+    }
+    if (!newly_significant) break;
   }
   // Look-alikes are judged once the geometry is known: only a sequence with a verified pair
   // can claim the query frames (the strongest appearance match may be a shifted streak on a
   // repetitive texture that no geometry confirms).
   // Pairs tried: those the geometry ran on (verify_step skips the others; they carry no message).
-  std::vector<int> verified_pairs(result.sequences.size(), 0), tried_pairs(result.sequences.size(), 0);
-  for (const AppearanceCandidate& c : result.candidates) {
-    verified_pairs[static_cast<size_t>(c.sequence)] += c.verified;
-    tried_pairs[static_cast<size_t>(c.sequence)] += !c.message.empty();
-  }
   for (AppearanceCandidate& c : result.candidates) {
-    const size_t s = static_cast<size_t>(c.sequence);
-    if (verified_pairs[s] < options.min_verified_pairs ||
-        verified_pairs[s] < options.min_verified_fraction * static_cast<double>(tried_pairs[s])) {
-      c.accepted = false;
-    }
+    if (!confirmed(static_cast<size_t>(c.sequence))) c.accepted = false;
   }
   result.look_alike = FindLookAlikes(result.sequences, result.p_values, verified_pairs, options);
   for (AppearanceCandidate& c : result.candidates) {

@@ -58,6 +58,17 @@ struct SequenceDetectorOptions {
   // (eval overlap 0.24-0.27) were the only false loops. 0 = off.
   double min_view_overlap = 0.32;
   ViewOverlapOptions view_overlap;
+  // A verified pair less than near_revisit_s apart in time is accepted only when its loop pose
+  // moves the camera by more than near_min_displacement_m. Why: a revisit (eval: > 5 s and > 2 m
+  // of path apart) is a return, and the detector has no odometry for the path, but the straight
+  // displacement is a lower bound of it. Where the robot is slow (the office's corners and its
+  // reversed lap's turn) frames 5-7.5 s apart view the same wall from 1.4-1.9 m: that is a
+  // temporal neighbourhood, not a loop, and once the step-down null no longer carried the
+  // strong laps, such streaks along min_separation were the only false loops on the office
+  // (17 pairs, precision 0.970). Beyond near_revisit_s a pair is taken to be a return.
+  // 0 = off.
+  double near_revisit_s = 10.0;
+  double near_min_displacement_m = 2.0;
   // Detector name in loops.json.
   std::string detector_name = "sequence";
   BowFeatureOptions features;
@@ -104,9 +115,16 @@ struct SequenceDetectorResult {
   std::vector<Sequence> sequences;
   std::vector<double> p_values;     // per sequence
   std::vector<bool> look_alike;     // per sequence: rejected by look-alike suppression (after the geometry)
-  NullDistribution null;
+  NullDistribution null;            // the last null (after the step-down rounds)
+  int step_down_rounds = 0;         // nulls recomputed without confirmed loops
   std::vector<AppearanceCandidate> candidates;
 };
+
+// `matrix` with the cells of the `explained` sequences (and block_radius around them, both
+// triangles) set to the median of the cells the search scores: what the matrix would be without
+// those loops, for the step-down null (SignificanceOptions::step_down_rounds).
+Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
+                                   const SequenceOptions& sequence);
 
 // The stages after the words: `vectors` (one per frame, in time order) -> result with
 // sequences, p-values and candidates (not yet verified: verified = false, accepted = significant).

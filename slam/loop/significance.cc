@@ -31,6 +31,7 @@ std::vector<int> Permutation(int n, std::uint64_t seed, std::uint64_t stream) {
 
 void SignificanceOptions::Check() const {
   if (num_shuffles < 2) throw InputError("options", "loop.appearance.significance.num_shuffles", "expected an integer >= 2");
+  if (step_down_rounds < 0) throw InputError("options", "loop.appearance.significance.step_down_rounds", "expected a count >= 0");
   if (!(max_p_value > 0 && max_p_value < 1)) {
     throw InputError("options", "loop.appearance.significance.max_p_value", "expected a probability in (0, 1)");
   }
@@ -43,6 +44,7 @@ SignificanceOptions ReadSignificanceOptions(const nlohmann::json& object, const 
   fields.Read("num_shuffles", &options.num_shuffles);
   fields.Read("max_p_value", &options.max_p_value);
   fields.Read("seed", &options.seed);
+  fields.Read("step_down_rounds", &options.step_down_rounds);
   fields.Read("enabled", &options.enabled);
   fields.Finish();
   io::CheckOptionsAt(options, path, source);
@@ -50,7 +52,8 @@ SignificanceOptions ReadSignificanceOptions(const nlohmann::json& object, const 
 }
 
 nlohmann::json ToJson(const SignificanceOptions& o) {
-  return {{"num_shuffles", o.num_shuffles}, {"max_p_value", o.max_p_value}, {"seed", o.seed}, {"enabled", o.enabled}};
+  return {{"num_shuffles", o.num_shuffles}, {"max_p_value", o.max_p_value}, {"seed", o.seed},
+          {"step_down_rounds", o.step_down_rounds}, {"enabled", o.enabled}};
 }
 
 double NullDistribution::PValue(double eta) const {

@@ -27,6 +27,15 @@ struct SignificanceOptions {
   double max_p_value = 5e-3;
   // Seeds the permutations through counter-based hashing of (seed, shuffle, position).
   std::uint64_t seed = 1;
+  // Step-down rounds (not in seed 001, which tests one sequence): the shuffles scatter the cells
+  // of the real loops over the matrix, so a matrix with several strong loops has a null raised
+  // by its own loops, and every later, weaker sequence is judged against it. After the
+  // significant sequences have been verified, the cells of those confirmed by the geometry are
+  // replaced by the matrix's median (MaskExplainedCells), the null is recomputed, and the
+  // sequences still waiting are tested again, up to this many times (0 = the seed's single
+  // null). Each round is a null of a matrix with fewer loops, so a sequence it accepts is judged
+  // against chance alignments only, as the seed's test intends.
+  int step_down_rounds = 5;
   // Off: every sequence of FindSequences is accepted (for the ablation).
   bool enabled = true;
 

@@ -3,23 +3,27 @@
 guard that really matters there accepts false loops.
 
 The guards overlap, so each is removed from a configuration that needs it:
-- defaults: significance bound 0.5 % (the seed's), a sequence's pairs accepted only when at
-  least 3 and 50 % of them verify (min_verified_pairs, min_verified_fraction);
+- defaults: today's pipeline (standardised matrix, sign-coherent common mode, step-down null,
+  view-overlap and neighbour tests), significance bound 0.5 % (the seed's), a sequence's pairs
+  accepted only when at least 3 and 50 % of them verify (min_verified_pairs,
+  min_verified_fraction);
 - no_verified_fraction: the defaults without that rule; no_look_alike: no_verified_fraction
   without look-alike suppression;
-- seed_guards: the seed's guards alone (no verified-fraction rule), at the 1e-8 bound they need
-  then; no_common_mode, no_significance and neither remove one more from it.
-Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false), with the standardised
-matrix and the sign-coherent common mode (slam/loop/similarity_standardize.h, common_mode.h):
-defaults 183 / 0, seed_guards 183 / 0, no_verified_fraction 191 / 8, no_look_alike 202 / 19,
-no_common_mode 181 / 0, no_significance 197 / 10, neither 198 / 11.
+- seed_guards: the seed's own pipeline (none of today's additions to the matrix or the
+  significance) with the seed's guards alone, at the 1e-8 bound they need then;
+  no_common_mode, no_significance and neither remove one more from it. In today's pipeline the
+  standardisation takes out what a one-signed component carries, so removing the common mode
+  there changes nothing on this run; in the seed's, it is the only normalisation.
+Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 183 / 0,
+no_verified_fraction 191 / 8, no_look_alike 254 / 46, seed_guards 92 / 0, no_common_mode
+95 / 0, no_significance 96 / 4, neither 103 / 8.
 So asserted: defaults and seed_guards accept none; no_verified_fraction, no_significance and
 neither accept at least one false loop; no_look_alike accepts more than no_verified_fraction
 (look-alike suppression cuts the false loops when the verified-fraction rule does not guard);
 neither accepts more than no_significance (common-mode removal cuts the false loops when the
-significance test does not guard). Not asserted: no_common_mode alone accepts none, because the
-shuffle null then carries the common mode too and rejects every sequence but the true lap; the
-significance test masks the missing removal. Printed, not asserted.
+significance test does not guard). Not asserted: no_common_mode alone, because the shuffle null
+then carries the common mode too and rejects every sequence but the true lap; the significance
+test masks the missing removal. Printed, not asserted.
 Exit 1 with one line per failed check."""
 import argparse
 import os

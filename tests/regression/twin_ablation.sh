@@ -34,11 +34,17 @@ EOF
 run "$work/sim.log" "$sim" render --scene "$root/scenes/twin_corridors.json" --trajectory "$work/trajectory.json" \
   --out "$work/dataset" --seed 0 --set rig.width=320 --set rig.height=240
 
-# The ablations remove one guard each from the seed's guards alone: the significance bound they
-# need without the verified-fraction rule (1e-8), and that rule off. no_verified_fraction removes
-# the rule from the defaults (the seed's 0.5 % bound) instead, and no_look_alike removes
-# look-alike suppression from no_verified_fraction.
-seed=(--set loop.appearance.significance.max_p_value=1e-8 --set loop.appearance.min_verified_pairs=1
+# Two pipelines. Today's defaults (standardised matrix, sign-coherent common mode, step-down
+# null, ...) and the seed's own pipeline (`seed`: none of those additions, the seed's reading of
+# each step, at the 1e-8 bound its guards need without the verified-fraction rule). The
+# ablations remove one guard each from the configuration that needs it: no_verified_fraction
+# and no_look_alike from the defaults, no_common_mode, no_significance and neither from the
+# seed's pipeline, where common-mode removal is the only normalisation of the matrix (today's
+# standardisation also takes out what a one-signed component carries).
+seed=(--set loop.appearance.standardize.enabled=false --set loop.appearance.common_mode.min_sign_coherence=0
+      --set loop.appearance.sequence.stop_scores=false --set loop.appearance.sequence.stop_penalty=0.1
+      --set loop.appearance.sequence.match_offset=0.1 --set loop.appearance.significance.step_down_rounds=0
+      --set loop.appearance.significance.max_p_value=1e-8 --set loop.appearance.min_verified_pairs=1
       --set loop.appearance.min_verified_fraction=0)
 for variant in defaults seed_guards no_verified_fraction no_look_alike no_common_mode no_significance neither; do
   case $variant in

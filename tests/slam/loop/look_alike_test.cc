@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "slam/io/error.h"
 #include "slam/loop/sequence_detector.h"
 
@@ -68,6 +71,61 @@ TEST(SequenceDetectorOptions, VerifiedPairBoundsAreChecked) {
   const SequenceDetectorOptions again = ReadSequenceDetectorOptions(ToJson(options), "config.json");
   EXPECT_EQ(again.min_verified_pairs, 3);
   EXPECT_EQ(again.min_verified_fraction, 0.25);
+}
+
+TEST(SequenceDetectorOptions, OverlapAndNeighbourBoundsAreCheckedAndReadBack) {
+  SequenceDetectorOptions options;
+  options.min_view_overlap = 1.5;
+  EXPECT_THROW(options.Check(), loopbench::InputError);
+  options.min_view_overlap = 0.4;
+  options.near_revisit_s = -1;
+  EXPECT_THROW(options.Check(), loopbench::InputError);
+  options.near_revisit_s = 12;
+  options.near_min_displacement_m = 1.5;
+  options.significance.step_down_rounds = 2;
+  const SequenceDetectorOptions again = ReadSequenceDetectorOptions(ToJson(options), "config.json");
+  EXPECT_EQ(again.min_view_overlap, 0.4);
+  EXPECT_EQ(again.near_revisit_s, 12);
+  EXPECT_EQ(again.near_min_displacement_m, 1.5);
+  EXPECT_EQ(again.significance.step_down_rounds, 2);
+  EXPECT_THROW(ReadSequenceDetectorOptions({{"significance", {{"step_down_rounds", -1}}}}, "config.json"), loopbench::InputError);
+}
+
+// Noise, a strong loop (rows 100..139 against 10..49, 0.6) and a weak one (rows 170..184 against
+// 120..134, 0.3). Against the null of the whole matrix the weak loop is not significant: the
+// shuffles scatter the strong loop's cells and random alignments use them. With the strong
+// loop's cells masked (as after it is confirmed) the null falls and the weak loop passes.
+TEST(StepDownNull, MaskingAConfirmedLoopLowersTheNullForTheNextOne) {
+  const int n = 200;
+  Eigen::MatrixXd m(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) m(i, j) = m(j, i) = 0.12 * std::fmod(std::abs(std::sin(i * 12.9898 + j * 78.233)) * 43758.5453, 1.0);
+  }
+  for (int t = 0; t < 40; ++t) m(100 + t, 10 + t) = m(10 + t, 100 + t) = 0.6;
+  for (int t = 0; t < 15; ++t) m(170 + t, 120 + t) = m(120 + t, 170 + t) = 0.3;
+  SequenceOptions sequence;
+  sequence.match_offset = 0.1;
+  sequence.max_gap = 1;  // so that no path bridges the two loops through the noise
+  SignificanceOptions significance;
+  significance.num_shuffles = 60;
+  const std::vector<Sequence> found = FindSequences(m, sequence);
+  ASSERT_GE(found.size(), 2u);
+  ASSERT_EQ(found[0].pairs.front(), std::make_pair(100, 10));
+  const auto weak = std::find_if(found.begin(), found.end(), [](const Sequence& s) {
+    return std::find(s.pairs.begin(), s.pairs.end(), std::make_pair(177, 127)) != s.pairs.end();
+  });
+  ASSERT_NE(weak, found.end());
+  const NullDistribution full = ShuffleNull(m, sequence, significance);
+  EXPECT_LT(full.PValue(found[0].eta), significance.max_p_value);
+  EXPECT_GT(full.PValue(weak->eta), significance.max_p_value);
+  const Eigen::MatrixXd masked = MaskExplainedCells(m, {found[0].pairs}, sequence);
+  // The strong loop's cells (and their block radius, both triangles) are gone; the weak one's stay.
+  EXPECT_LT(masked(120, 30), 0.12);
+  EXPECT_LT(masked(30, 121), 0.12);
+  EXPECT_EQ(masked(175, 125), 0.3);
+  const NullDistribution stepped = ShuffleNull(masked, sequence, significance);
+  EXPECT_LT(stepped.fit.location, full.fit.location);
+  EXPECT_LT(stepped.PValue(weak->eta), significance.max_p_value);
 }
 
 }  // namespace
