@@ -27,6 +27,8 @@ void SequenceDetectorOptions::Check() const {
   if (!(look_alike_overlap > 0 && look_alike_overlap <= 1)) fail("look_alike_overlap", "expected a fraction in (0, 1]");
   if (!(min_view_overlap >= 0 && min_view_overlap <= 1)) fail("min_view_overlap", "expected a fraction in [0, 1]");
   view_overlap.Check();
+  if (confirmed_min_essential_inliers < 5) fail("confirmed_min_essential_inliers", "expected an integer >= 5");
+  if (confirmed_min_aligned_inliers < 3) fail("confirmed_min_aligned_inliers", "expected an integer >= 3");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(near_min_displacement_m >= 0)) fail("near_min_displacement_m", "expected a distance >= 0");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
@@ -52,6 +54,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("look_alike_ratio", &o.look_alike_ratio);
   fields.Read("look_alike_overlap", &o.look_alike_overlap);
   fields.Read("min_view_overlap", &o.min_view_overlap);
+  fields.Read("confirmed_min_essential_inliers", &o.confirmed_min_essential_inliers);
+  fields.Read("confirmed_min_aligned_inliers", &o.confirmed_min_aligned_inliers);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
   fields.Read("detector_name", &o.detector_name);
@@ -76,6 +80,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"look_alike_ratio", o.look_alike_ratio},
           {"look_alike_overlap", o.look_alike_overlap},
           {"min_view_overlap", o.min_view_overlap},
+          {"confirmed_min_essential_inliers", o.confirmed_min_essential_inliers},
+          {"confirmed_min_aligned_inliers", o.confirmed_min_aligned_inliers},
           {"near_revisit_s", o.near_revisit_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
           {"detector_name", o.detector_name},
@@ -203,8 +209,11 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     return it->second;
   };
+  LoopGeometryOptions pair_geometry = options.geometry;
+  pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
+  pair_geometry.min_aligned_inliers = std::min(options.geometry.min_aligned_inliers, options.confirmed_min_aligned_inliers);
   auto verify = [&](AppearanceCandidate& c) {
-    const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features_of(c.match_frame), features_of(c.query_frame), options.geometry);
+    const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features_of(c.match_frame), features_of(c.query_frame), pair_geometry);
     c.verified = g.success;
     if (g.success && options.min_view_overlap > 0) {
       const GridDepth& query_grid = grid_depth_of(c.query_frame);
@@ -221,6 +230,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       c.verified = false;
       c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
     }
+    // The counts only gate the same computation, so the geometry's own verdict follows from them.
+    c.confirms = c.verified && g.essential_inliers >= options.geometry.min_essential_inliers &&
+                 g.aligned_inliers >= options.geometry.min_aligned_inliers;
     c.accepted = c.verified;
     c.inliers = g.aligned_inliers;
     c.query_from_match = g.query_from_match;
@@ -251,7 +263,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
           continue;
         }
         verify(c);
-        verified_pairs[s] += c.verified;
+        verified_pairs[s] += c.confirms;
         tried_pairs[s] += !c.message.empty();
       }
     }
@@ -318,6 +330,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                             c.query_from_match.rotation.y(), c.query_from_match.rotation.z(),
                             c.query_from_match.rotation.w()}},
                           {"view_overlap", c.view_overlap},
+                          {"confirms", c.confirms},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

@@ -69,6 +69,18 @@ struct SequenceDetectorOptions {
   // 0 = off.
   double near_revisit_s = 10.0;
   double near_min_displacement_m = 2.0;
+  // Two levels of evidence. A sequence is confirmed by pairs that pass the geometry's own counts
+  // (geometry.min_essential_inliers, min_aligned_inliers: the counts min_verified_pairs and
+  // min_verified_fraction use); once it is, its other pairs are accepted with these lower counts,
+  // since the sequence already shows the loop and each pair only needs its pose. Measured at
+  // 320x240: with the lower counts for every pair, twin_corridors' look-alike sequences verify
+  // above the fraction and 25 false loops pass (10 Hz); used only inside confirmed sequences
+  // they add the revisits whose views share fewer corners (the lobby's 30 deg yaw offsets):
+  // office 0.690 -> 0.698, lobby 0.502 -> 0.520 at precision 1.0. At 8 aligned inliers a lobby
+  // pair's pose was loose enough that its estimated view overlap (0.48) passed where eval's is
+  // 0.26: one false loop. Equal to the geometry's counts = one level.
+  int confirmed_min_essential_inliers = 12;
+  int confirmed_min_aligned_inliers = 10;
   // Detector name in loops.json.
   std::string detector_name = "sequence";
   BowFeatureOptions features;
@@ -105,6 +117,7 @@ struct AppearanceCandidate {
   double rms_m = 0;
   double rotation_disagreement_deg = 0;
   double view_overlap = -1;  // the estimate (-1: not computed)
+  bool confirms = false;     // verified with the geometry's own counts (confirms its sequence)
 };
 
 struct SequenceDetectorResult {
