@@ -89,6 +89,8 @@ TEST(SequenceDetectorOptions, OverlapAndNeighbourBoundsAreCheckedAndReadBack) {
   EXPECT_EQ(again.near_min_displacement_m, 1.5);
   EXPECT_EQ(again.significance.step_down_rounds, 2);
   EXPECT_THROW(ReadSequenceDetectorOptions({{"significance", {{"step_down_rounds", -1}}}}, "config.json"), loopbench::InputError);
+  EXPECT_THROW(ReadSequenceDetectorOptions({{"confirmed_min_aligned_inliers", 2}}, "config.json"), loopbench::InputError);
+  EXPECT_EQ(ReadSequenceDetectorOptions({{"confirmed_min_essential_inliers", 9}}, "config.json").confirmed_min_essential_inliers, 9);
 }
 
 // Noise, a strong loop (rows 100..139 against 10..49, 0.6) and a weak one (rows 170..184 against

@@ -118,6 +118,38 @@ TEST_F(AppearanceCli, TrainsAndDetects) {
   const nlohmann::json config = io::ReadJsonFile(out / "config.json");
   EXPECT_EQ(config.at("loop").at("appearance").at("sequence").at("min_separation"), 5);
   EXPECT_EQ(io::ReadJsonFile(out / "sequences.json").at("frames"), 40);
+  EXPECT_FALSE(fs::exists(out / "similarity.csv"));  // only with --matrices
+}
+
+// --matrices: M and the cleaned matrix as CSV, one row per matrix row with its dataset frame
+// first, the header naming each column's frame.
+TEST_F(AppearanceCli, MatricesFlagWritesBothMatricesAsCsv) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  const fs::path out = Dir() / "appearance_matrices";
+  const CommandResult run = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + Vocab().string() + " --out " +
+                                        out.string() + " --frame-step 2 --matrices",
+                                    Dir());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* name : {"similarity.csv", "similarity_clean.csv"}) {
+    std::ifstream in(out / name);
+    ASSERT_TRUE(in.good()) << name;
+    std::string header, line;
+    std::getline(in, header);
+    EXPECT_EQ(header.rfind("frame,0,2,4,", 0), 0u) << header;
+    int rows = 0;
+    while (std::getline(in, line)) {
+      ++rows;
+      EXPECT_EQ(std::count(line.begin(), line.end(), ','), 20) << line;  // frame + 20 columns
+      if (rows == 3) EXPECT_EQ(line.rfind("4,", 0), 0u) << line;
+    }
+    EXPECT_EQ(rows, 20) << name;
+  }
+  // M's diagonal is 1: every frame has words.
+  std::ifstream raw(out / "similarity.csv");
+  std::string header, first;
+  std::getline(raw, header);
+  std::getline(raw, first);
+  EXPECT_EQ(first.rfind("0,1,", 0), 0u) << first;
 }
 
 TEST_F(AppearanceCli, MissingVocabularyIsOneLineExit2) {
