@@ -93,7 +93,11 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
       candidate.position_jump_m = (candidate.world_from_cam_loop.translation - query_now.translation).norm();
       candidate.rotation_jump_deg =
           geometry::RotationAngleRad(query_now.rotation.inverse() * candidate.world_from_cam_loop.rotation) / kDegToRad;
-      if (c.accepted) {
+      // Only pairs with the geometry's own counts become edges: the pairs a confirmed sequence
+      // accepts from lower counts are right loops with looser poses, which pulled the closed
+      // map of the office with 1 deg/m drift from 0.068 to 0.085 m ATE (as voting accepts weak
+      // loops without closing on them, loop.min_closing_inliers).
+      if (c.accepted && c.confirms) {
         edges.push_back({match_keyframe, query_keyframe, match_from_query, loop_information});
         ++result.loop_edges;
         corrections_m.push_back(candidate.position_jump_m);

@@ -140,7 +140,9 @@ TEST_F(AppearanceCli, MatricesFlagWritesBothMatricesAsCsv) {
     while (std::getline(in, line)) {
       ++rows;
       EXPECT_EQ(std::count(line.begin(), line.end(), ','), 20) << line;  // frame + 20 columns
-      if (rows == 3) EXPECT_EQ(line.rfind("4,", 0), 0u) << line;
+      if (rows == 3) {
+        EXPECT_EQ(line.rfind("4,", 0), 0u) << line;
+      }
     }
     EXPECT_EQ(rows, 20) << name;
   }
@@ -215,8 +217,9 @@ TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
     EXPECT_LT(c.at("match_frame").get<int>(), c.at("query_frame").get<int>());
     accepted += c.at("accepted").get<bool>();
   }
-  // Every accepted appearance loop is one edge of the pose graph.
-  EXPECT_EQ(accepted, summary.at("loop_edges").get<int>()) << summary.dump();
+  // Every accepted appearance loop with the geometry's own counts is one edge of the pose graph
+  // (those accepted from a confirmed sequence's lower counts are not).
+  EXPECT_LE(summary.at("loop_edges").get<int>(), accepted) << summary.dump();
   // The second pass along the wall is a verified loop, closed by the pose graph.
   EXPECT_GE(summary.at("loop_edges").get<int>(), 1) << summary.dump();
   EXPECT_TRUE(summary.at("closed").get<bool>()) << summary.dump();
