@@ -57,6 +57,7 @@ struct SequenceDetectorOptions {
   // without being revisits by the dataset's definition (overlap >= 0.3): on the lobby such pairs
   // (eval overlap 0.24-0.27) were the only false loops. 0 = off.
   double min_view_overlap = 0.32;
+  // The estimate's grid and occlusion tolerances: eval's grid, as voting's (not read from JSON).
   ViewOverlapOptions view_overlap;
   // A verified pair less than near_revisit_s apart in time is accepted only when its loop pose
   // moves the camera by more than near_min_displacement_m. Why: a revisit (eval: > 5 s and > 2 m

@@ -27,12 +27,7 @@ StandardizeOptions ReadStandardizeOptions(const nlohmann::json& object, const st
   fields.Read("method", &options.method);
   fields.Read("min_spread_fraction", &options.min_spread_fraction);
   fields.Finish();
-  if (options.method != "zscore" && options.method != "quantile") {
-    throw InputError(source, path + ".method", "expected \"zscore\" or \"quantile\"");
-  }
-  if (!(options.min_spread_fraction > 0 && options.min_spread_fraction <= 1)) {
-    throw InputError(source, path + ".min_spread_fraction", "expected a fraction in (0, 1]");
-  }
+  io::CheckOptionsAt(options, path, source);
   return options;
 }
 

@@ -23,7 +23,9 @@ struct StandardizeOptions {
   bool enabled = true;
   // "zscore" (above) or "quantile": each cell replaced by min(rank in its row, rank in its
   // column) as a fraction in [0, 1] of the row's off-band cells (the sequence options then
-  // work in quantile units: match_offset 0.9 scores the top tenth).
+  // work in quantile units: match_offset 0.9 scores the top tenth). Measured on office_320 /
+  // lobby_320 before the step-down null, with one-to-many steps scoring: quantile at offset 0.9
+  // 0.624 / 0.442 with one false loop on the lobby, zscore at 0.2 0.645 / 0.442 at precision 1.
   std::string method = "zscore";
   // Rows whose spread is below this fraction of the matrix's (an image with hardly any words)
   // are scaled as if their spread were that fraction: dividing by ~0 would make noise streaks.
