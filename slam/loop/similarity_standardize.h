@@ -24,8 +24,9 @@ struct StandardizeOptions {
   // "zscore" (above) or "quantile": each cell replaced by min(rank in its row, rank in its
   // column) as a fraction in [0, 1] of the row's off-band cells (the sequence options then
   // work in quantile units: match_offset 0.9 scores the top tenth). Measured on office_320 /
-  // lobby_320 before the step-down null, with one-to-many steps scoring: quantile at offset 0.9
-  // 0.624 / 0.442 with one false loop on the lobby, zscore at 0.2 0.645 / 0.442 at precision 1.
+  // lobby_320 before the step-down null, with one-to-many steps scoring (recall of accepted
+  // loops): quantile at offset 0.9 0.624 / 0.442 but lobby precision 0.945; zscore at 0.2
+  // 0.640 / 0.377, precision 1.0 on both.
   std::string method = "zscore";
   // Rows whose spread is below this fraction of the matrix's (an image with hardly any words)
   // are scaled as if their spread were that fraction: dividing by ~0 would make noise streaks.
