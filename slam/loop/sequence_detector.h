@@ -67,9 +67,11 @@ struct SequenceDetectorOptions {
   // temporal neighbourhood, not a loop, and once the step-down null no longer carried the
   // strong laps, such streaks along min_separation were the only false loops on the office
   // (17 pairs, precision 0.970). Beyond near_revisit_s a pair is taken to be a return.
-  // 0 = off.
+  // 2.5 m, not eval's 2: the loop pose's translation is off by centimetres, and at 4 spp a pair
+  // 5 s and 1.94 m apart (2.00 m of path) measured just over 2 m. The margin cost no recall on
+  // the office or the lobby. 0 = off.
   double near_revisit_s = 10.0;
-  double near_min_displacement_m = 2.0;
+  double near_min_displacement_m = 2.5;
   // Two levels of evidence. A sequence is confirmed by pairs that pass the geometry's own counts
   // (geometry.min_essential_inliers, min_aligned_inliers: the counts min_verified_pairs and
   // min_verified_fraction use); once it is, its other pairs are accepted with these lower counts,
