@@ -13,7 +13,15 @@
 namespace loopbench::loop {
 namespace {
 constexpr const char* kPath = "loop.appearance";
+
+// The value of `frame` in `cache`, made by `make(frame)` the first time it is asked for.
+template <typename Value, typename Make>
+const Value& CachedForFrame(std::map<int, Value>& cache, int frame, const Make& make) {
+  auto it = cache.find(frame);
+  if (it == cache.end()) it = cache.emplace(frame, make(frame)).first;
+  return it->second;
 }
+}  // namespace
 
 void SequenceDetectorOptions::Check() const {
   auto fail = [](const char* field, const char* expected) { throw InputError("options", std::string(kPath) + "." + field, expected); };
@@ -191,23 +199,19 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   std::vector<BowVector> vectors;
   for (const auto& w : words) vectors.push_back(TfIdfVector(w, idf));
   SequenceDetectorResult result = DetectSequences(vectors, frames, vocabulary.num_words(), options);
-  // Geometry of the accepted pairs; stereo features computed once per frame.
-  std::map<int, StereoFeatures> cache;
+  // Geometry of the accepted pairs; stereo features and grid depth computed once per frame, with
+  // the geometry's stereo matcher for both.
+  std::map<int, StereoFeatures> features;
   auto features_of = [&](int frame) -> const StereoFeatures& {
-    auto it = cache.find(frame);
-    if (it == cache.end()) {
-      it = cache.emplace(frame, ExtractStereoFeatures(dataset.Left(frame), dataset.Right(frame), dataset.info().rig, options.geometry)).first;
-    }
-    return it->second;
+    return CachedForFrame(features, frame, [&](int f) {
+      return ExtractStereoFeatures(dataset.Left(f), dataset.Right(f), dataset.info().rig, options.geometry);
+    });
   };
   std::map<int, GridDepth> grid_depths;
   auto grid_depth_of = [&](int frame) -> const GridDepth& {
-    auto it = grid_depths.find(frame);
-    if (it == grid_depths.end()) {
-      it = grid_depths.emplace(frame, EstimateGridDepth(dataset.Left(frame), dataset.Right(frame), dataset.info().rig,
-                                                        features::StereoMatchOptions{}, options.view_overlap)).first;
-    }
-    return it->second;
+    return CachedForFrame(grid_depths, frame, [&](int f) {
+      return EstimateGridDepth(dataset.Left(f), dataset.Right(f), dataset.info().rig, features::StereoMatchOptions{}, options.view_overlap);
+    });
   };
   LoopGeometryOptions pair_geometry = options.geometry;
   pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
@@ -249,6 +253,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     return geometry_run[s] && verified_pairs[s] >= options.min_verified_pairs &&
            verified_pairs[s] >= options.min_verified_fraction * static_cast<double>(tried_pairs[s]);
   };
+  size_t explained_before = 0;  // confirmed sequences masked in the current null
   for (int round = 0;; ++round) {
     // The geometry of every significant sequence not verified yet (every verify_step-th pair).
     bool verified_new = false;
@@ -274,6 +279,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     for (size_t s = 0; s < num_sequences; ++s) {
       if (confirmed(s)) explained.push_back(result.sequences[s].pairs);
     }
+    // No loop confirmed since the last null: the mask, and so the null, would be the same.
+    if (explained.size() == explained_before) break;
+    explained_before = explained.size();
     const Eigen::MatrixXd masked = MaskExplainedCells(result.cleaned, explained, options.sequence);
     result.null = ShuffleNull(masked, options.sequence, options.significance);
     ++result.step_down_rounds;
