@@ -16,8 +16,8 @@ void BowFeatureOptions::Check() const {
 }
 
 BowFeatureOptions ReadBowFeatureOptions(const nlohmann::json& object, const std::string& path,
-                                        const std::string& source) {
-  BowFeatureOptions options;
+                                        const std::string& source, const BowFeatureOptions& defaults) {
+  BowFeatureOptions options = defaults;
   if (object.is_null()) return options;
   io::JsonFields fields(object, path, source);
   fields.Read("max_features", &options.max_features);

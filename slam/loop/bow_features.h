@@ -21,7 +21,10 @@ struct BowFeatureOptions {
 };
 
 // Path "loop.bow.features"; null keeps the defaults; unknown keys are errors; checked.
-BowFeatureOptions ReadBowFeatureOptions(const nlohmann::json& object, const std::string& path, const std::string& source);
+// `defaults`: the values of the keys the object leaves out (the geometry's features differ from
+// the words').
+BowFeatureOptions ReadBowFeatureOptions(const nlohmann::json& object, const std::string& path, const std::string& source,
+                                        const BowFeatureOptions& defaults = BowFeatureOptions{});
 nlohmann::json ToJson(const BowFeatureOptions& options);
 
 struct SiftFeatures {

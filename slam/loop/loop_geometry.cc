@@ -74,7 +74,7 @@ LoopGeometryOptions ReadLoopGeometryOptions(const nlohmann::json& object, const 
   fields.Read("min_aligned_inliers", &o.min_aligned_inliers);
   fields.Read("max_rms_m", &o.max_rms_m);
   fields.Read("max_rotation_disagreement_deg", &o.max_rotation_disagreement_deg);
-  o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
+  o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source, o.features);
   if (fields.Has("stereo")) o.stereo = features::ReadStereoMatchOptions(fields.Child("stereo"), source);
   fields.Finish();
   io::CheckOptionsFrom(o, source);

@@ -33,7 +33,7 @@ struct LoopGeometryOptions {
   // 3-D alignment: a pair is an inlier when |p_query - T p_match| <= inlier_base_m + inlier_per_m * Z.
   // 0.06 per m (was 0.03): the exit leg's and the lobby's revisits match walls 5-8 m away, whose
   // stereo depth alone is off by decimetres. Measured at 320x240 (recall of accepted loops):
-  // office 0.698 -> 0.707 (1 spp) and 0.769 -> 0.773 (4 spp), lobby 0.520 -> 0.542,
+  // office 0.698 -> 0.707 (1 spp) and 0.769 -> 0.773 (4 spp), lobby 0.520 -> 0.536,
   // twin_corridors still no false loop; at 4 spp it needed the neighbour test's margin
   // (SequenceDetectorOptions::near_min_displacement_m 2.5). A term in Z^2 (the stereo error
   // model) instead was worse: the lobby's inliers then fail max_rms_m (recall 0.30).

@@ -73,3 +73,23 @@ TEST(LoopGeometry, TooFewMatchesIsAResultNotAnError) {
 
 }  // namespace
 }  // namespace loopbench::loop
+
+namespace loopbench::loop {
+namespace {
+
+// A config that sets one geometry key keeps the geometry's own feature defaults (1000 points),
+// not the visual words' (500): reading used to reset them whenever the geometry object existed.
+TEST(LoopGeometryOptions, OneKeySetKeepsTheOtherDefaults) {
+  const LoopGeometryOptions defaults;
+  const LoopGeometryOptions read = ReadLoopGeometryOptions({{"inlier_per_m", 0.05}}, "loop.appearance.geometry", "cfg.json");
+  EXPECT_EQ(read.inlier_per_m, 0.05);
+  EXPECT_EQ(read.features.max_features, defaults.features.max_features);
+  EXPECT_EQ(read.features.contrast_threshold, defaults.features.contrast_threshold);
+  const LoopGeometryOptions partial =
+      ReadLoopGeometryOptions({{"features", {{"contrast_threshold", 0.02}}}}, "loop.appearance.geometry", "cfg.json");
+  EXPECT_EQ(partial.features.max_features, defaults.features.max_features);
+  EXPECT_EQ(partial.features.contrast_threshold, 0.02);
+}
+
+}  // namespace
+}  // namespace loopbench::loop
