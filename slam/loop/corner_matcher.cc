@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -79,32 +80,96 @@ struct Track {
   cv::Point2f b;
 };
 
-// Seed 000 §III step 5: the patch of image 1 around circle a, and image 2 resampled by the
-// similarity that takes circle a onto circle b (eq. (7): centre offset scaled by s2/s1, here
-// optionally rotated too). Corners of image 1 are then tracked by KLT from their own position in
-// the resampled patch, i.e. from the prediction of eq. (7), and mapped back to image 2.
-std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_b, const Circle& circle_a,
-                                     const Circle& circle_b, double rotation_rad, double region_radius_px,
-                                     const std::vector<int>& corners, const std::vector<cv::Point2f>& corners_a,
-                                     const CornerMatcherOptions& options) {
+// The local map of image 1 onto image 2 that KLT starts from: q_b = a (q_a - centre_a) + centre_b.
+struct LocalMap {
+  cv::Point2d centre_a, centre_b;
+  double a00 = 1, a01 = 0, a10 = 0, a11 = 1;
+  bool similarity = true;
+  double scale = 1;        // similarity: its scale
+  double max_stretch = 1;  // the largest singular value of the linear part (= scale for a similarity)
+  cv::Point2d Linear(const cv::Point2d& d) const { return {a00 * d.x + a01 * d.y, a10 * d.x + a11 * d.y}; }
+};
+
+// Eq. (7), optionally rotated: the similarity that takes circle a onto circle b.
+LocalMap SimilarityMap(const Circle& circle_a, const Circle& circle_b, double rotation_rad) {
+  LocalMap map;
+  map.centre_a = circle_a.centre_px;
+  map.centre_b = circle_b.centre_px;
+  map.scale = circle_b.radius_px / circle_a.radius_px;
+  map.max_stretch = map.scale;
+  const double c = map.scale * std::cos(rotation_rad), s = map.scale * std::sin(rotation_rad);
+  map.a00 = c;
+  map.a01 = -s;
+  map.a10 = s;
+  map.a11 = c;
+  return map;
+}
+
+// The affine map with linear part `linear` (row-major 2x2) taking `centre_a` to `centre_b`, if it
+// is a plausible view change: no reflection, both singular values within [1 / max_scale,
+// max_scale] and their ratio (the foreshortening) at most max_anisotropy.
+std::optional<LocalMap> AffineMap(const cv::Point2d& centre_a, const cv::Point2d& centre_b, const double (&linear)[4],
+                                  double max_scale, double max_anisotropy) {
+  const double det = linear[0] * linear[3] - linear[1] * linear[2];
+  if (!(det > 0)) return std::nullopt;
+  // Singular values of a 2x2 matrix from its Frobenius norm and determinant.
+  const double frobenius_sq = linear[0] * linear[0] + linear[1] * linear[1] + linear[2] * linear[2] + linear[3] * linear[3];
+  const double root = std::sqrt(std::max(0.0, frobenius_sq * frobenius_sq - 4 * det * det));
+  const double sigma_max = std::sqrt(0.5 * (frobenius_sq + root));
+  const double sigma_min = det / sigma_max;
+  if (!(sigma_max <= max_scale && sigma_min >= 1 / max_scale && sigma_max <= max_anisotropy * sigma_min)) {
+    return std::nullopt;
+  }
+  LocalMap map;
+  map.centre_a = centre_a;
+  map.centre_b = centre_b;
+  map.a00 = linear[0];
+  map.a01 = linear[1];
+  map.a10 = linear[2];
+  map.a11 = linear[3];
+  map.similarity = false;
+  map.max_stretch = sigma_max;
+  return map;
+}
+
+// The affine map through three correspondences exactly (the triple of a circle pair).
+std::optional<LocalMap> TripleAffineMap(const cv::Point2d (&pa)[3], const cv::Point2d (&pb)[3], const cv::Point2d& centre_a,
+                                        double max_scale, double max_anisotropy) {
+  const cv::Point2d u1 = pa[1] - pa[0], u2 = pa[2] - pa[0], v1 = pb[1] - pb[0], v2 = pb[2] - pb[0];
+  const double det = u1.x * u2.y - u2.x * u1.y;
+  if (!(std::abs(det) > 1e-9)) return std::nullopt;
+  // linear = [v1 v2] [u1 u2]^-1.
+  const double inv[4] = {u2.y / det, -u2.x / det, -u1.y / det, u1.x / det};
+  const double linear[4] = {v1.x * inv[0] + v2.x * inv[2], v1.x * inv[1] + v2.x * inv[3],
+                            v1.y * inv[0] + v2.y * inv[2], v1.y * inv[1] + v2.y * inv[3]};
+  const cv::Point2d d = centre_a - pa[0];
+  const cv::Point2d centre_b(pb[0].x + linear[0] * d.x + linear[1] * d.y, pb[0].y + linear[2] * d.x + linear[3] * d.y);
+  return AffineMap(centre_a, centre_b, linear, max_scale, max_anisotropy);
+}
+
+// Seed 000 §III step 5: the patch of image 1 around the centre of `map`, and image 2 resampled
+// by `map` (eq. (7)'s similarity: centre offset scaled by s2/s1, here optionally rotated too; or
+// an affine map, which also follows the foreshortening of a large view change). Corners of
+// image 1 are then tracked by KLT from their own position in the resampled patch, i.e. from the
+// prediction of the map, and mapped back to image 2.
+std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_b, const LocalMap& map,
+                                     double region_radius_px, const std::vector<int>& corners,
+                                     const std::vector<cv::Point2f>& corners_a, const CornerMatcherOptions& options) {
   std::vector<Track> tracks;
   if (corners.empty()) return tracks;
   const int margin = options.klt_window_px / 2 + 2;
   const int half = static_cast<int>(std::ceil(region_radius_px)) + margin;
-  const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(circle_a.centre_px.x)) - half,
-                                static_cast<int>(std::lround(circle_a.centre_px.y)) - half, 2 * half + 1,
+  const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(map.centre_a.x)) - half,
+                                static_cast<int>(std::lround(map.centre_a.y)) - half, 2 * half + 1,
                                 2 * half + 1) &
                        cv::Rect(0, 0, grey_a.cols, grey_a.rows);
   if (roi.width < options.klt_window_px || roi.height < options.klt_window_px) return tracks;
   const cv::Mat patch_a = grey_a(roi).clone();
   const cv::Point2d offset(roi.x, roi.y);
 
-  const double scale = circle_b.radius_px / circle_a.radius_px;
-  const double c = scale * std::cos(rotation_rad), s = scale * std::sin(rotation_rad);
-  // Patch pixel p -> image 2: A (p + offset - centre_a) + centre_b, A = scale R(rotation).
-  const cv::Point2d t = circle_b.centre_px + cv::Point2d(c * (offset.x - circle_a.centre_px.x) - s * (offset.y - circle_a.centre_px.y),
-                                                         s * (offset.x - circle_a.centre_px.x) + c * (offset.y - circle_a.centre_px.y));
-  const cv::Matx23d patch_to_b(c, -s, t.x, s, c, t.y);
+  // Patch pixel p -> image 2: A (p + offset - centre_a) + centre_b.
+  const cv::Point2d t = map.centre_b + map.Linear(offset - map.centre_a);
+  const cv::Matx23d patch_to_b(map.a00, map.a01, t.x, map.a10, map.a11, t.y);
   // cv::warpAffine's bytes (INTER_LINEAR, zero border) without its setup cost (affine_warp.h).
   cv::Mat patch_b;
   WarpAffineLinearZero(grey_b, patch_to_b, roi.size(), &patch_b);
@@ -132,16 +197,19 @@ std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_
   // The tests on the forward track alone come first: only its survivors (about half) are tracked
   // back. KLT tracks every point on its own, so leaving points out changes no other's track.
   const int ncc_half = options.ncc_window_px / 2;
-  const double border_b = ncc_half * std::max(1.0, scale) + 1;
+  const double border_b = ncc_half * std::max(1.0, map.max_stretch) + 1;
   std::vector<size_t> survivors;
   std::vector<cv::Point2f> survivor_forward;
   std::vector<cv::Point2d> survivor_in_b;  // the forward track in image b's pixels
   for (size_t k = 0; k < start.size(); ++k) {
     if (!status_forward[k]) continue;
     const cv::Point2f p = forward[k];
-    if (scale * cv::norm(p - start[k]) > options.klt_max_shift_px) continue;
+    // The shift in image 2's pixels.
+    const double shift_px =
+        map.similarity ? map.scale * cv::norm(p - start[k]) : cv::norm(map.Linear(ToD(p - start[k])));
+    if (shift_px > options.klt_max_shift_px) continue;
     if (p.x < margin || p.y < margin || p.x > roi.width - 1 - margin || p.y > roi.height - 1 - margin) continue;
-    const cv::Point2d in_b(c * p.x - s * p.y + t.x, s * p.x + c * p.y + t.y);
+    const cv::Point2d in_b = t + map.Linear(ToD(p));
     if (in_b.x < border_b || in_b.y < border_b || in_b.x > grey_b.cols - 1 - border_b ||
         in_b.y > grey_b.rows - 1 - border_b) {
       continue;
@@ -212,12 +280,58 @@ bool FitSimilarity(const std::vector<cv::Point2d>& a, const std::vector<cv::Poin
   return true;
 }
 
+// Least-squares affine map of point pairs, b = A (a - mean_a) + mean_b, evaluated at `centre_a`
+// (AffineMap's plausibility bounds), and its RMS residual; nullopt when the points are degenerate
+// or the map is implausible.
+std::optional<LocalMap> FitAffine(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
+                                  const cv::Point2d& centre_a, double max_scale, double max_anisotropy, double* rms_px) {
+  const size_t n = a.size();
+  cv::Point2d mean_a(0, 0), mean_b(0, 0);
+  for (size_t k = 0; k < n; ++k) {
+    mean_a += a[k];
+    mean_b += b[k];
+  }
+  mean_a *= 1.0 / n;
+  mean_b *= 1.0 / n;
+  double saa[3] = {0, 0, 0};       // xx, xy, yy of a
+  double sba[4] = {0, 0, 0, 0};    // bx ax, bx ay, by ax, by ay
+  for (size_t k = 0; k < n; ++k) {
+    const cv::Point2d da = a[k] - mean_a, db = b[k] - mean_b;
+    saa[0] += da.x * da.x;
+    saa[1] += da.x * da.y;
+    saa[2] += da.y * da.y;
+    sba[0] += db.x * da.x;
+    sba[1] += db.x * da.y;
+    sba[2] += db.y * da.x;
+    sba[3] += db.y * da.y;
+  }
+  const double det = saa[0] * saa[2] - saa[1] * saa[1];
+  // Collinear points (or nearly so, relative to their spread) leave the affine map undetermined.
+  if (!(det > 1e-6 * (saa[0] + saa[2]) * (saa[0] + saa[2]))) return std::nullopt;
+  const double inv[4] = {saa[2] / det, -saa[1] / det, -saa[1] / det, saa[0] / det};
+  const double linear[4] = {sba[0] * inv[0] + sba[1] * inv[2], sba[0] * inv[1] + sba[1] * inv[3],
+                            sba[2] * inv[0] + sba[3] * inv[2], sba[2] * inv[1] + sba[3] * inv[3]};
+  const cv::Point2d d = centre_a - mean_a;
+  const cv::Point2d centre_b(mean_b.x + linear[0] * d.x + linear[1] * d.y, mean_b.y + linear[2] * d.x + linear[3] * d.y);
+  std::optional<LocalMap> map = AffineMap(centre_a, centre_b, linear, max_scale, max_anisotropy);
+  if (!map) return std::nullopt;
+  double sum_sq = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const cv::Point2d r = map->centre_b + map->Linear(a[k] - centre_a) - b[k];
+    sum_sq += r.dot(r);
+  }
+  *rms_px = std::sqrt(sum_sq / n);
+  return map;
+}
+
 // Growth: step 5 carried on over the whole image. Unmatched corners of image 1 are binned into
 // cells; each cell takes the similarity of its nearest matches (from the start of the round, so
 // the order of cells does not matter) and tracks its corners by KLT from that prediction.
 void Grow(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptions& options,
           std::vector<char>* matched_a, CornerMatchResult* result) {
   constexpr size_t kNearest = 8;
+  // An affine fit needs a fourth match for its residual to check anything.
+  constexpr size_t kMinAffineMatches = 4;
   const int cell = options.grow_cell_px;
   const int cols = (grey_a.cols + cell - 1) / cell, rows = (grey_a.rows + cell - 1) / cell;
   const double radius_sq = options.grow_radius_px * options.grow_radius_px;
@@ -266,14 +380,23 @@ void Grow(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptio
           from.push_back(ToD(snapshot[near[k].second].a));
           to.push_back(ToD(snapshot[near[k].second].b));
         }
-        Similarity similarity;
+        // An affine map from enough matches where asked for (it follows foreshortening, which
+        // leaves a similarity's residual above the bound), else the similarity.
+        std::optional<LocalMap> map;
         double rms_px = 0;
-        if (!FitSimilarity(from, to, &similarity, &rms_px) || rms_px > options.grow_max_residual_px) continue;
-        if (similarity.scale > options.max_scale_ratio || similarity.scale < 1 / options.max_scale_ratio) continue;
-        const Circle circle_a{centre, 0.5 * cell};
-        const Circle circle_b{similarity.Apply(centre), 0.5 * cell * similarity.scale};
-        for (const Track& track : TrackInsideCircle(grey_a, grey_b, circle_a, circle_b, similarity.rotation_rad,
-                                                    0.75 * cell, bin, result->corners_a, options)) {
+        if (options.klt_warp == "affine" && n >= kMinAffineMatches) {
+          map = FitAffine(from, to, centre, options.max_scale_ratio, options.max_affine_anisotropy, &rms_px);
+          if (map && rms_px > options.grow_max_residual_px) map.reset();
+        }
+        if (!map) {
+          Similarity similarity;
+          if (!FitSimilarity(from, to, &similarity, &rms_px) || rms_px > options.grow_max_residual_px) continue;
+          if (similarity.scale > options.max_scale_ratio || similarity.scale < 1 / options.max_scale_ratio) continue;
+          const Circle circle_a{centre, 0.5 * cell};
+          const Circle circle_b{similarity.Apply(centre), 0.5 * cell * similarity.scale};
+          map = SimilarityMap(circle_a, circle_b, similarity.rotation_rad);
+        }
+        for (const Track& track : TrackInsideCircle(grey_a, grey_b, *map, 0.75 * cell, bin, result->corners_a, options)) {
           (*matched_a)[static_cast<size_t>(track.corner)] = 1;
           result->matches.push_back({result->corners_a[static_cast<size_t>(track.corner)], track.b, MatchOrigin::kGrow});
           ++added;
@@ -614,9 +737,14 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
       // The triple's corners sit on the boundary; the tolerance keeps them in whatever the rounding.
       if (d.x * d.x + d.y * d.y <= region_sq * (1 + 1e-9) + 1e-6) inside.push_back(static_cast<int>(corner));
     }
-    for (const Track& track :
-         TrackInsideCircle(grey_a, grey_b, *circle_a, *circle_b, rotation,
-                           options_.klt_region_scale * circle_a->radius_px, inside, result.corners_a, options_)) {
+    // The triple's own affine map where asked for and plausible, else eq. (7)'s similarity.
+    std::optional<LocalMap> map;
+    if (options_.klt_warp == "affine") {
+      map = TripleAffineMap(pa, pb, circle_a->centre_px, options_.max_scale_ratio, options_.max_affine_anisotropy);
+    }
+    if (!map) map = SimilarityMap(*circle_a, *circle_b, rotation);
+    for (const Track& track : TrackInsideCircle(grey_a, grey_b, *map, options_.klt_region_scale * circle_a->radius_px,
+                                                inside, result.corners_a, options_)) {
       matched_a[static_cast<size_t>(track.corner)] = 1;
       bool in_triple = false;
       for (const int m : triple) in_triple |= initial[static_cast<size_t>(m)].a == track.corner;

@@ -55,6 +55,8 @@ void CornerMatcherOptions::Check() const {
   if (!(max_scale_ratio >= 1)) fail("max_scale_ratio", "a ratio >= 1");
   if (!(theta_deg > 0 && theta_deg <= 180)) fail("theta_deg", "an angle in (0, 180]");
   if (orientation != "x1" && orientation != "sift") fail("orientation", "\"x1\" or \"sift\"");
+  if (klt_warp != "similarity" && klt_warp != "affine") fail("klt_warp", "\"similarity\" or \"affine\"");
+  if (!(max_affine_anisotropy >= 1)) fail("max_affine_anisotropy", "a ratio >= 1");
   if (descriptor_radius_px < 4 || descriptor_radius_px > 64) fail("descriptor_radius_px", "a radius in [4, 64]");
   if (!(descriptor_support_scale >= 0.5 && descriptor_support_scale <= 4)) {
     fail("descriptor_support_scale", "a factor in [0.5, 4]");
@@ -118,6 +120,8 @@ CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, cons
   fields.Read("klt_max_iterations", &options.klt_max_iterations);
   fields.Read("klt_epsilon_px", &options.klt_epsilon_px);
   fields.Read("klt_predict_rotation", &options.klt_predict_rotation);
+  fields.Read("klt_warp", &options.klt_warp);
+  fields.Read("max_affine_anisotropy", &options.max_affine_anisotropy);
   fields.Read("klt_max_forward_backward_px", &options.klt_max_forward_backward_px);
   fields.Read("klt_min_ncc", &options.klt_min_ncc);
   fields.Read("min_matches", &options.min_matches);
@@ -159,6 +163,8 @@ nlohmann::json ToJson(const CornerMatcherOptions& options) {
           {"klt_max_iterations", options.klt_max_iterations},
           {"klt_epsilon_px", options.klt_epsilon_px},
           {"klt_predict_rotation", options.klt_predict_rotation},
+          {"klt_warp", options.klt_warp},
+          {"max_affine_anisotropy", options.max_affine_anisotropy},
           {"klt_max_forward_backward_px", options.klt_max_forward_backward_px},
           {"klt_min_ncc", options.klt_min_ncc},
           {"min_matches", options.min_matches},

@@ -91,8 +91,24 @@ struct CornerMatcherOptions {
   // Rotate the prediction of eq. (7) by the triple's mean rotation about the centres (eq. (7)
   // itself has scale and translation only).
   bool klt_predict_rotation = true;
+  // The map image 2 is resampled by before KLT, inside accepted circles and in growth:
+  // "similarity" (eq. (7), rotated as above) or "affine" (inside a circle pair the affine map
+  // through its triple exactly; in growth the least-squares affine map of the cell's nearest
+  // matches when there are at least 4), which also follows the foreshortening of a large yaw
+  // change. An affine map that is implausible (reflection, a singular value outside
+  // [1 / max_scale_ratio, max_scale_ratio], or singular values further apart than
+  // max_affine_anisotropy) or misses its matches by more than grow_max_residual_px falls back to
+  // the similarity. Table I (20 pairs, 320x240), with klt_max_forward_backward_px 0.3: 671 correct
+  // matches at 2 px (98.10 %), more than SIFT on 12 pairs, against 468 (98.53 %) and 11 with the
+  // similarity; over all 79 pairs of table1.py (its view-change pairs too) 4291 correct (97.08 %)
+  // against 3857 (97.42 %). The loop verifier keeps the similarity (VerifierMatcherDefaults).
+  std::string klt_warp = "affine";
+  double max_affine_anisotropy = 2.5;
   // A track is kept when tracking it back lands within this distance of the start (px) ...
-  double klt_max_forward_backward_px = 0.5;
+  // 0.3: Table I at 0.5 gave 696 correct matches at 97.89 % with the affine warp, and over all
+  // 79 pairs 95.06 %: the affine map lets a circle pair one period off on repeated structure
+  // (book spines) carry its KLT tracks, which then agree with each other but not their way back.
+  double klt_max_forward_backward_px = 0.3;
   // ... and the NCC of the ncc_window_px windows at both ends (image 2 resampled by the circle
   // pair's similarity) is at least this.
   double klt_min_ncc = 0.8;

@@ -75,6 +75,8 @@ loop::VerifyOptions LoopVerifyDefaults() {
 loop::CornerMatcherOptions VerifierMatcherDefaults() {
   loop::CornerMatcherOptions options;
   options.corroborate_circles = false;
+  options.klt_warp = "similarity";
+  options.klt_max_forward_backward_px = 0.5;
   return options;
 }
 

@@ -191,10 +191,13 @@ struct LoopOptions {
   // overlap bound for weak loops, seed 0 accepted one false loop (precision 0.999).
   // Relocalization keeps its own bound (loop.localize.min_inliers 20).
   loop::VerifyOptions verify = LoopVerifyDefaults();
-  // "loop.corner": the matcher's defaults except corroborate_circles = false. Here P3P in RANSAC
-  // against the keyframe's 3-D landmarks checks every correspondence, a test that planar groups
-  // cannot fool, and dropping uncorroborated circle pairs only cost correct loops (office 5 laps:
-  // voting recall 44.1 % without, 41.9 % with).
+  // "loop.corner": the matcher's defaults except corroborate_circles = false, klt_warp =
+  // "similarity" and klt_max_forward_backward_px = 0.5. Here P3P in RANSAC against the
+  // keyframe's 3-D landmarks checks every correspondence, a test that planar groups cannot fool,
+  // and dropping uncorroborated circle pairs only cost correct loops (office 5 laps: voting recall
+  // 44.1 % without, 41.9 % with). The affine warp, which gains the matcher its Table I
+  // correspondences at large yaw, accepted one false loop on the office 5 laps here (with
+  // forward-backward 0.5: precision 0.9991, so recall at full precision 38.3 % instead of 95.3 %).
   loop::CornerMatcherOptions corner = VerifierMatcherDefaults();
   loop::LocalizeOptions localize;       // "loop.localize"
 

@@ -44,6 +44,29 @@ TEST(CornerMatcher, MatchesUnderAKnownViewChange) {
   }
 }
 
+// A yawed camera sees a wall foreshortened: squeezed along x, not scaled alike in x and y. The
+// affine warp (klt_warp "affine") follows that; eq. (7)'s similarity cannot, so its KLT windows and
+// NCC checks see a distorted patch.
+TEST(CornerMatcher, AffineWarpMatchesMoreUnderForeshortening) {
+  const cv::Mat a = testing::TexturedImage(320, 240, 11);
+  const cv::Matx33d to_centre(1, 0, -160, 0, 1, -120, 0, 0, 1), back(1, 0, 160, 0, 1, 120, 0, 0, 1);
+  const cv::Matx33d squeeze(0.75, 0, 0, 0, 1.0, 0, 0, 0, 1);
+  const cv::Matx33d h = back * testing::ViewChange(0, 0, 5, 1.0, 0.0006) * squeeze * to_centre;
+  const cv::Mat b = testing::Warp(a, h);
+  CornerMatcherOptions similarity_options;
+  similarity_options.klt_warp = "similarity";
+  CornerMatcherOptions affine_options;
+  affine_options.klt_warp = "affine";
+  const Score similarity = ScoreAgainstWarp(CornerMatcher(similarity_options).Match(a, b).matches, h, 2.0);
+  const CornerMatchResult affine_result = CornerMatcher(affine_options).Match(a, b);
+  const Score affine = ScoreAgainstWarp(affine_result.matches, h, 2.0);
+  std::printf("foreshortened 0.75x: similarity %d/%d correct, affine %d/%d correct\n", similarity.correct,
+              similarity.matches, affine.correct, affine.matches);
+  EXPECT_TRUE(affine_result.success) << affine_result.message;
+  EXPECT_GE(affine.correct, 0.95 * affine.matches);
+  EXPECT_GE(affine.correct, similarity.correct + 20);
+}
+
 TEST(CornerMatcher, IsDeterministicForASeed) {
   const cv::Mat a = testing::TexturedImage(200, 150, 3);
   const cv::Mat b = testing::Warp(a, testing::ViewChange(200, 150, 8, 1.1, 0));
@@ -125,6 +148,9 @@ TEST(CornerMatcherOptions, ReadsKnownKeysAndRejectsUnknownOnes) {
   EXPECT_THROW(ReadCornerMatcherOptions({{"grow_rounds", -1}}, "config.json"), InputError);
   EXPECT_THROW(ReadCornerMatcherOptions({{"ncc_candidates", 0}}, "config.json"), InputError);
   EXPECT_THROW(ReadCornerMatcherOptions({{"theta", 12}}, "config.json"), InputError);
+  EXPECT_THROW(ReadCornerMatcherOptions({{"klt_warp", "homography"}}, "config.json"), InputError);
+  EXPECT_THROW(ReadCornerMatcherOptions({{"max_affine_anisotropy", 0.5}}, "config.json"), InputError);
+  EXPECT_EQ(ReadCornerMatcherOptions({{"klt_warp", "affine"}}, "config.json").klt_warp, "affine");
   try {
     ReadCornerMatcherOptions({{"orientation", "north"}}, "config.json");
     FAIL();
