@@ -41,6 +41,28 @@ struct LoopGeometryOptions {
   double inlier_per_m = 0.06;
   // Re-fits of the 3-D alignment on its inliers.
   int alignment_iterations = 5;
+  // Where the 5-point geometry fails, the stereo points alone are tried: a 3-point RANSAC with
+  // this many hypotheses over every match with stereo depth in both images (0 = off, the seed's
+  // geometry only), refined like the 5-point pose, with the same counts and RMS test, and with
+  // the pose's own epipolar support (matches within ransac_threshold_px of its epipolar lines,
+  // at least min_essential_inliers) in place of the essential matrix's inliers and rotation.
+  // Why: the reversed lap's bare walls are nearly planar, where the 5-point solution is
+  // degenerate: on office_320 (1 spp) 62 significant pairs with 18-69 essential inliers had 0-2
+  // aligned ones from the essential matrix's pose, and 14-20 from a 3-point start, whose
+  // rotation was 40-60 deg from the essential matrix's. Deterministic: a fixed-seed generator.
+  // Measured at 320x240, 1 spp (recall of accepted loops, precision 1.0 unless said): office
+  // 0.707 -> 0.715 (at 4 spp 0.773 -> 0.826), lobby 0.536 -> 0.567, twin_corridors (10 Hz) 0
+  // false, twin ablation (2 Hz) 221 -> 245 accepted, 0 false; without the
+  // uniqueness test below (or at a rival ratio of 0.5) office 0.760 but lobby 0.573 at
+  // precision 0.994-0.997 (poses 3-5 m off on the lobby's repeated walls).
+  int stereo_fallback_hypotheses = 200;
+  // The fallback's pose must be unique: a hypothesis whose camera is more than
+  // stereo_fallback_distinct_m from it with more than stereo_fallback_max_rival_ratio times its
+  // inliers of its own (points the fallback's pose does not explain) rejects it. Why: a
+  // repeated pattern aligns at several poses, while a pose a metre off the right one still
+  // aligns the far points (the tolerance grows with depth), so shared inliers say nothing.
+  double stereo_fallback_distinct_m = 1.0;
+  double stereo_fallback_max_rival_ratio = 0.25;
   // Quality check of the final alignment: enough 3-D inliers, a small RMS residual, and a
   // refined rotation that agrees with the essential matrix's. 0.2 m and 15 deg (were 0.1 m and
   // 10 deg): the lobby's revisits see walls 5-15 m away, whose stereo depth error alone is
@@ -89,13 +111,21 @@ struct LoopGeometryResult {
   double scale_m = 0;                    // |t| from the stereo scale of the essential matrix's unit t
   double rms_m = 0;                      // RMS 3-D residual of the final alignment's inliers
   double rotation_disagreement_deg = 0;  // essential vs refined rotation
+  bool stereo_only = false;              // the pose is the stereo fallback's (stereo_fallback_hypotheses)
 };
 
-// The core, on given correspondences: pixel k of the match image with depth match_depth_m[k]
+// The core, on given correspondences (the 5-point geometry, then the stereo fallback where it
+// fails and the option is on): pixel k of the match image with depth match_depth_m[k]
 // (NaN = unknown) corresponds to pixel k of the query image.
 LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, const std::vector<cv::Point2f>& match_px,
                                         const std::vector<double>& match_depth_m, const std::vector<cv::Point2f>& query_px,
                                         const std::vector<double>& query_depth_m, const LoopGeometryOptions& options);
+
+// The stereo-only geometry (LoopGeometryOptions::stereo_fallback_hypotheses) on given correspondences;
+// essential_inliers is the pose's epipolar support, rotation_disagreement_deg 0.
+LoopGeometryResult EstimateStereoLoopGeometry(const geometry::PinholeCamera& camera, const std::vector<cv::Point2f>& match_px,
+                                              const std::vector<double>& match_depth_m, const std::vector<cv::Point2f>& query_px,
+                                              const std::vector<double>& query_depth_m, const LoopGeometryOptions& options);
 
 // Matches the two feature sets (2-NN ratio test) and runs the core.
 LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,

@@ -37,6 +37,9 @@ void SequenceDetectorOptions::Check() const {
   view_overlap.Check();
   if (confirmed_min_essential_inliers < 5) fail("confirmed_min_essential_inliers", "expected an integer >= 5");
   if (confirmed_min_aligned_inliers < 3) fail("confirmed_min_aligned_inliers", "expected an integer >= 3");
+  if (neighbour_pairs < 0) fail("neighbour_pairs", "expected an integer >= 0");
+  if (!(neighbour_agreement_m > 0)) fail("neighbour_agreement_m", "expected a distance > 0");
+  if (!(neighbour_agreement_deg > 0)) fail("neighbour_agreement_deg", "expected an angle > 0");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(near_min_displacement_m >= 0)) fail("near_min_displacement_m", "expected a distance >= 0");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
@@ -64,6 +67,9 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("min_view_overlap", &o.min_view_overlap);
   fields.Read("confirmed_min_essential_inliers", &o.confirmed_min_essential_inliers);
   fields.Read("confirmed_min_aligned_inliers", &o.confirmed_min_aligned_inliers);
+  fields.Read("neighbour_pairs", &o.neighbour_pairs);
+  fields.Read("neighbour_agreement_m", &o.neighbour_agreement_m);
+  fields.Read("neighbour_agreement_deg", &o.neighbour_agreement_deg);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
   fields.Read("detector_name", &o.detector_name);
@@ -90,6 +96,9 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"min_view_overlap", o.min_view_overlap},
           {"confirmed_min_essential_inliers", o.confirmed_min_essential_inliers},
           {"confirmed_min_aligned_inliers", o.confirmed_min_aligned_inliers},
+          {"neighbour_pairs", o.neighbour_pairs},
+          {"neighbour_agreement_m", o.neighbour_agreement_m},
+          {"neighbour_agreement_deg", o.neighbour_agreement_deg},
           {"near_revisit_s", o.near_revisit_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
           {"detector_name", o.detector_name},
@@ -125,6 +134,30 @@ std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const s
     }
   }
   return look_alike;
+}
+
+void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options) {
+  if (options.neighbour_pairs == 0) return;
+  const int n = static_cast<int>(sequence.size());
+  std::vector<bool> agrees(sequence.size(), false);
+  for (int k = 0; k < n; ++k) {
+    const AppearanceCandidate& c = *sequence[k];
+    if (!c.verified || !c.stereo_only) continue;
+    const Eigen::Vector3d camera = c.query_from_match.Inverse().translation;
+    for (int d = -options.neighbour_pairs; d <= options.neighbour_pairs && !agrees[k]; ++d) {
+      if (d == 0 || k + d < 0 || k + d >= n || !sequence[k + d]->verified) continue;
+      const AppearanceCandidate& other = *sequence[k + d];
+      const double apart_m = (other.query_from_match.Inverse().translation - camera).norm();
+      const double apart_deg = geometry::RotationAngleRad(other.query_from_match.rotation.conjugate() * c.query_from_match.rotation) * 180.0 / M_PI;
+      agrees[k] = apart_m <= options.neighbour_agreement_m * std::abs(d) && apart_deg <= options.neighbour_agreement_deg;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    AppearanceCandidate& c = *sequence[k];
+    if (!c.verified || !c.stereo_only || agrees[k]) continue;
+    c.verified = c.confirms = c.accepted = false;
+    c.message = "stereo-only pose agrees with no verified neighbouring pair (neighbour_pairs)";
+  }
 }
 
 Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
@@ -238,6 +271,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.confirms = c.verified && g.essential_inliers >= options.geometry.min_essential_inliers &&
                  g.aligned_inliers >= options.geometry.min_aligned_inliers;
     c.accepted = c.verified;
+    c.stereo_only = g.stereo_only;
     c.inliers = g.aligned_inliers;
     c.query_from_match = g.query_from_match;
     if (c.message.empty()) c.message = g.message;
@@ -261,6 +295,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       if (geometry_run[s] || !options.significance.Accepts(result.p_values[s])) continue;
       geometry_run[s] = verified_new = true;
       int index = 0;
+      std::vector<AppearanceCandidate*> tried;
       for (AppearanceCandidate& c : result.candidates) {
         if (c.sequence != static_cast<int>(s)) continue;
         if (index++ % options.verify_step != 0) {
@@ -268,8 +303,12 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
           continue;
         }
         verify(c);
-        verified_pairs[s] += c.confirms;
-        tried_pairs[s] += !c.message.empty();
+        tried.push_back(&c);
+      }
+      CheckStereoOnlyNeighbours(tried, options);
+      for (const AppearanceCandidate* c : tried) {
+        verified_pairs[s] += c->confirms;
+        tried_pairs[s] += !c->message.empty();
       }
     }
     if (!verified_new || !options.significance.enabled || round >= options.significance.step_down_rounds) break;
@@ -339,6 +378,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                             c.query_from_match.rotation.w()}},
                           {"view_overlap", c.view_overlap},
                           {"confirms", c.confirms},
+                          {"stereo_only", c.stereo_only},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

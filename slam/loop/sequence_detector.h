@@ -84,6 +84,19 @@ struct SequenceDetectorOptions {
   // 0.26: one false loop. Equal to the geometry's counts = one level.
   int confirmed_min_essential_inliers = 12;
   int confirmed_min_aligned_inliers = 10;
+  // A pair verified by the geometry's stereo fallback (geometry.stereo_fallback_hypotheses) counts
+  // only when a verified pair at most neighbour_pairs positions away along its sequence puts the
+  // query camera within neighbour_agreement_m per position of where this pair's pose puts it (in
+  // the match camera's frame), and its rotation within neighbour_agreement_deg. Why: along a
+  // sequence both traversals move on, so the loop pose changes by decimetres from pair to pair,
+  // while a repeated pattern (the lobby's walls) aligns one pair at a pose metres off; the
+  // fallback alone cannot tell (lobby frame 540 against 0: a pose 3.2 m off with 24 inliers and
+  // no rival). 0 = no such test, the default: measured with a fallback rival ratio of 0.5 it
+  // rejected 19 true office pairs (the reversed lap, where the neighbours fail too; office
+  // 0.760 -> 0.719) and kept that lobby pair, whose neighbour (545 against 0) agreed.
+  int neighbour_pairs = 0;
+  double neighbour_agreement_m = 0.5;
+  double neighbour_agreement_deg = 10.0;
   // Detector name in loops.json.
   std::string detector_name = "sequence";
   BowFeatureOptions features;
@@ -121,6 +134,7 @@ struct AppearanceCandidate {
   double rotation_disagreement_deg = 0;
   double view_overlap = -1;  // the estimate (-1: not computed)
   bool confirms = false;     // verified with the geometry's own counts (confirms its sequence)
+  bool stereo_only = false;  // verified by the geometry's stereo fallback
 };
 
 struct SequenceDetectorResult {
@@ -152,6 +166,11 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
 // with at least one geometrically verified pair (`verified_pairs`) can suppress another.
 std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const std::vector<double>& p_values,
                                  const std::vector<int>& verified_pairs, const SequenceDetectorOptions& options);
+
+// The neighbour test of SequenceDetectorOptions::neighbour_pairs on one sequence's candidates
+// (in order along it): a verified stereo-only pair with no agreeing verified neighbour is
+// marked not verified (verified, confirms and accepted false, message set).
+void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options);
 
 // The whole detector on a dataset; `frames` empty = every frame_step-th frame.
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,

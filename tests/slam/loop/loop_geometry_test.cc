@@ -93,3 +93,63 @@ TEST(LoopGeometryOptions, OneKeySetKeepsTheOtherDefaults) {
 
 }  // namespace
 }  // namespace loopbench::loop
+
+namespace loopbench::loop {
+namespace {
+
+// The stereo fallback alone recovers the pose from the stereo points (no essential matrix).
+TEST(LoopGeometry, StereoFallbackRecoversAKnownPose) {
+  const geometry::Rigid3d truth(Eigen::Quaterniond(Eigen::AngleAxisd(25 * M_PI / 180, Eigen::Vector3d::UnitY())),
+                                Eigen::Vector3d(0.6, 0.05, -0.3));
+  const Scene s = MakeScene(truth);
+  const LoopGeometryResult result = EstimateStereoLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, LoopGeometryOptions{});
+  ASSERT_TRUE(result.success) << result.message;
+  EXPECT_TRUE(result.stereo_only);
+  EXPECT_LT((result.query_from_match.translation - truth.translation).norm(), 1e-3);
+  EXPECT_LT(geometry::RotationAngleRad(result.query_from_match.rotation.conjugate() * truth.rotation), 1e-4);
+  EXPECT_GE(result.essential_inliers, 120);  // epipolar support of the pose
+  // Deterministic: the same inputs give the same pose.
+  const LoopGeometryResult again = EstimateStereoLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, LoopGeometryOptions{});
+  EXPECT_EQ(again.query_from_match.translation, result.query_from_match.translation);
+  EXPECT_EQ(again.aligned_inliers, result.aligned_inliers);
+}
+
+// Half the correspondences fit one pose, half another 3 m away (a repeated pattern): ambiguous.
+TEST(LoopGeometry, StereoFallbackRejectsTwoPlaces) {
+  const geometry::Rigid3d a(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.2, 0, 0.1));
+  const geometry::Rigid3d b(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.2, 0, 3.1));
+  Scene s = MakeScene(a);
+  const Scene other = MakeScene(b);
+  const size_t half = std::min(s.match_px.size(), other.match_px.size()) / 2;
+  for (size_t k = 0; k < half; ++k) {
+    s.match_px[k] = other.match_px[k], s.query_px[k] = other.query_px[k];
+    s.match_depth[k] = other.match_depth[k], s.query_depth[k] = other.query_depth[k];
+  }
+  const LoopGeometryResult result = EstimateStereoLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, LoopGeometryOptions{});
+  EXPECT_FALSE(result.success);
+  EXPECT_NE(result.message.find("ambiguous"), std::string::npos) << result.message;
+  // With the uniqueness test off, the stronger half wins.
+  LoopGeometryOptions lax;
+  lax.stereo_fallback_max_rival_ratio = 1.0;
+  EXPECT_TRUE(EstimateStereoLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, lax).success);
+}
+
+// The fallback only runs where the 5-point geometry fails; off, the 5-point verdict stands.
+TEST(LoopGeometry, StereoFallbackOnlyWhereTheEssentialGeometryFails) {
+  const geometry::Rigid3d truth(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())), Eigen::Vector3d(0.8, 0, 0.2));
+  const Scene s = MakeScene(truth);
+  const LoopGeometryResult result = EstimateLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, LoopGeometryOptions{});
+  ASSERT_TRUE(result.success);
+  EXPECT_FALSE(result.stereo_only);
+  // An impossible rotation agreement makes the 5-point geometry fail; the fallback then verifies.
+  LoopGeometryOptions strict;
+  strict.max_rotation_disagreement_deg = 1e-12;
+  const LoopGeometryResult fallback = EstimateLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, strict);
+  ASSERT_TRUE(fallback.success) << fallback.message;
+  EXPECT_TRUE(fallback.stereo_only);
+  strict.stereo_fallback_hypotheses = 0;
+  EXPECT_FALSE(EstimateLoopGeometry(s.camera, s.match_px, s.match_depth, s.query_px, s.query_depth, strict).success);
+}
+
+}  // namespace
+}  // namespace loopbench::loop
