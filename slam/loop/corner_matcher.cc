@@ -249,16 +249,16 @@ struct Similarity {
     return {c * p.x - s * p.y + t.x, s * p.x + c * p.y + t.y};
   }
 };
+cv::Point2d Mean(const std::vector<cv::Point2d>& points) {
+  cv::Point2d mean(0, 0);
+  for (const cv::Point2d& p : points) mean += p;
+  return mean * (1.0 / static_cast<double>(points.size()));
+}
+
 bool FitSimilarity(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b, Similarity* out,
                    double* rms_px) {
   const size_t n = a.size();
-  cv::Point2d mean_a(0, 0), mean_b(0, 0);
-  for (size_t k = 0; k < n; ++k) {
-    mean_a += a[k];
-    mean_b += b[k];
-  }
-  mean_a *= 1.0 / n;
-  mean_b *= 1.0 / n;
+  const cv::Point2d mean_a = Mean(a), mean_b = Mean(b);
   double sxx = 0, sxy = 0, var_a = 0;
   for (size_t k = 0; k < n; ++k) {
     const cv::Point2d da = a[k] - mean_a, db = b[k] - mean_b;
@@ -286,13 +286,7 @@ bool FitSimilarity(const std::vector<cv::Point2d>& a, const std::vector<cv::Poin
 std::optional<LocalMap> FitAffine(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
                                   const cv::Point2d& centre_a, double max_scale, double max_anisotropy, double* rms_px) {
   const size_t n = a.size();
-  cv::Point2d mean_a(0, 0), mean_b(0, 0);
-  for (size_t k = 0; k < n; ++k) {
-    mean_a += a[k];
-    mean_b += b[k];
-  }
-  mean_a *= 1.0 / n;
-  mean_b *= 1.0 / n;
+  const cv::Point2d mean_a = Mean(a), mean_b = Mean(b);
   double saa[3] = {0, 0, 0};       // xx, xy, yy of a
   double sba[4] = {0, 0, 0, 0};    // bx ax, bx ay, by ax, by ay
   for (size_t k = 0; k < n; ++k) {
