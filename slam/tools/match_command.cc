@@ -66,6 +66,8 @@ Method ParseMethod(const std::string& name) {
 struct Matched {
   std::vector<loop::PointMatch> matches;
   std::vector<loop::CirclePair> circles;
+  std::vector<loop::PointMatch> initial;  // corner: step 1's NCC candidates, with their scores
+  std::vector<float> initial_scores;
   std::string message;
   std::string stats;
   double seconds = 0;
@@ -80,6 +82,11 @@ Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, co
     matched.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     matched.matches = std::move(result.matches);
     matched.circles = std::move(result.circles);
+    for (const loop::IndexMatch& m : result.initial_matches) {
+      matched.initial.push_back({result.corners_a[static_cast<size_t>(m.a)], result.corners_b[static_cast<size_t>(m.b)],
+                                 loop::MatchOrigin::kInitial});
+      matched.initial_scores.push_back(m.score);
+    }
     matched.corner_timings = result.timings;
     matched.message = result.message;
     matched.stats = std::to_string(result.corners_a.size()) + "/" + std::to_string(result.corners_b.size()) +
@@ -150,6 +157,19 @@ void WriteVisualisation(const std::filesystem::path& file, const cv::Mat& a, con
   io::WritePngAtomic(file, canvas);
 }
 
+// Step 1's candidates (mutual top-k NCC), to see how many right matches the triples start from.
+void WriteInitialCsv(const std::filesystem::path& file, const std::vector<loop::PointMatch>& initial,
+                     const std::vector<float>& scores) {
+  std::string text = "xa,ya,xb,yb,ncc\n";
+  char line[160];
+  for (size_t k = 0; k < initial.size(); ++k) {
+    const loop::PointMatch& m = initial[k];
+    std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%.4f\n", m.a.x, m.a.y, m.b.x, m.b.y, scores[k]);
+    text += line;
+  }
+  io::WriteFileAtomic(file, text);
+}
+
 void WriteCirclesCsv(const std::filesystem::path& file, const std::vector<loop::CirclePair>& circles) {
   std::string text = "xa,ya,ra,xb,yb,rb,descriptor_distance,matches\n";
   char line[256];
@@ -162,7 +182,7 @@ void WriteCirclesCsv(const std::filesystem::path& file, const std::vector<loop::
 }
 
 struct MatchArgs {
-  std::string image_a, image_b, method = "corner", out, viz, config, circles;
+  std::string image_a, image_b, method = "corner", out, viz, config, circles, initial;
   std::vector<std::string> overrides;
   int repeat = 1;
   int threads = 1;  // OpenCV's worker threads, as in match-bench
@@ -177,6 +197,8 @@ std::function<int()> SetupMatch(CLI::App& sub) {
       ->required();
   sub.add_option("--circles", args->circles,
                  "accepted circle pairs CSV (corner): xa,ya,ra,xb,yb,rb,descriptor_distance,matches");
+  sub.add_option("--initial", args->initial,
+                 "step 1's NCC candidates CSV (corner): xa,ya,xb,yb,ncc (mutual top-k, before the circle tests)");
   sub.add_option("--viz", args->viz, "PNG of both images with the matches (and accepted circles)");
   sub.add_option("--config", args->config, "JSON config; reads loop.corner and loop.sift");
   sub.add_option("--set", args->overrides, "dotted.key=value override, e.g. loop.corner.theta_deg=10");
@@ -197,6 +219,7 @@ std::function<int()> SetupMatch(CLI::App& sub) {
     std::sort(seconds.begin(), seconds.end());
     WriteMatchesCsv(args->out, matched.matches);
     if (!args->circles.empty()) WriteCirclesCsv(args->circles, matched.circles);
+    if (!args->initial.empty()) WriteInitialCsv(args->initial, matched.initial, matched.initial_scores);
     if (!args->viz.empty()) WriteVisualisation(args->viz, a, b, matched);
     std::printf("%s: %zu matches, %zu circles (%s)%s%s\nmatching time: %.3f ms\n", args->method.c_str(),
                 matched.matches.size(), matched.circles.size(), matched.stats.c_str(),

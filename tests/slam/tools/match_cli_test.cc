@@ -40,7 +40,8 @@ TEST(MatchCli, WritesMatchesCirclesAndAPictureAndPrintsTheTime) {
   const fs::path folder = scratch.path();
   const auto result = RunSlam("match " + (folder / "a.png").string() + " " + (folder / "b.png").string() +
                                   " --method corner --out " + (folder / "m.csv").string() + " --circles " +
-                                  (folder / "c.csv").string() + " --viz " + (folder / "v.png").string(),
+                                  (folder / "c.csv").string() + " --viz " + (folder / "v.png").string() +
+                                  " --initial " + (folder / "i.csv").string(),
                               folder);
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.out.find("matching time: "), std::string::npos) << result.out;
@@ -63,6 +64,17 @@ TEST(MatchCli, WritesMatchesCirclesAndAPictureAndPrintsTheTime) {
   // Circle tracks are part of the matches; growth adds the rest.
   EXPECT_LE(from_circles, static_cast<int>(matches.size()) - 1);
   EXPECT_GT(fs::file_size(folder / "v.png"), 1000u);
+  // Step 1's candidates: as many rows as the printed count, scores within [ncc_min_score, 1].
+  const std::vector<std::string> initial = Lines(folder / "i.csv");
+  ASSERT_GE(initial.size(), 4u);
+  EXPECT_EQ(initial[0], "xa,ya,xb,yb,ncc");
+  EXPECT_NE(result.out.find(std::to_string(initial.size() - 1) + " initial matches"), std::string::npos) << result.out;
+  for (size_t k = 1; k < initial.size(); ++k) {
+    double xa, ya, xb, yb, ncc;
+    ASSERT_EQ(std::sscanf(initial[k].c_str(), "%lf,%lf,%lf,%lf,%lf", &xa, &ya, &xb, &yb, &ncc), 5) << initial[k];
+    EXPECT_GE(ncc, 0.5);
+    EXPECT_LE(ncc, 1.0 + 1e-6);
+  }
 }
 
 TEST(MatchCli, BenchTimesBothMethodsOnOneThreadAndPrintsTheRatio) {
