@@ -136,6 +136,23 @@ std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const s
   return look_alike;
 }
 
+SequenceEvidence CountEvidence(const std::vector<AppearanceCandidate*>& tried) {
+  SequenceEvidence evidence;
+  for (const AppearanceCandidate* c : tried) {
+    evidence.confirming_pairs += c->confirms;
+    // A pair the geometry verified but that is a temporal neighbour, not a return, says nothing
+    // about whether the sequence aligns: it counts neither way. Pairs without a message were
+    // not tried (verify_step).
+    evidence.tried_pairs += !c->message.empty() && !c->near_neighbour;
+  }
+  return evidence;
+}
+
+bool IsConfirmed(const SequenceEvidence& evidence, const SequenceDetectorOptions& options) {
+  return evidence.confirming_pairs >= options.min_verified_pairs &&
+         evidence.confirming_pairs >= options.min_verified_fraction * static_cast<double>(evidence.tried_pairs);
+}
+
 void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options) {
   if (options.neighbour_pairs == 0) return;
   const int n = static_cast<int>(sequence.size());
@@ -265,6 +282,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     const double apart_s = (c.query_frame - c.match_frame) / dataset.info().frame_rate_hz;
     if (c.verified && apart_s < options.near_revisit_s && g.query_from_match.translation.norm() <= options.near_min_displacement_m) {
       c.verified = false;
+      c.near_neighbour = true;
       c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
     }
     // The counts only gate the same computation, so the geometry's own verdict follows from them.
@@ -282,11 +300,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   };
   const size_t num_sequences = result.sequences.size();
   std::vector<bool> geometry_run(num_sequences, false);
-  std::vector<int> verified_pairs(num_sequences, 0), tried_pairs(num_sequences, 0);
-  auto confirmed = [&](size_t s) {
-    return geometry_run[s] && verified_pairs[s] >= options.min_verified_pairs &&
-           verified_pairs[s] >= options.min_verified_fraction * static_cast<double>(tried_pairs[s]);
-  };
+  std::vector<SequenceEvidence> evidence(num_sequences);
+  std::vector<int> verified_pairs(num_sequences, 0);  // confirming pairs, for FindLookAlikes
+  auto confirmed = [&](size_t s) { return geometry_run[s] && IsConfirmed(evidence[s], options); };
   size_t explained_before = 0;  // confirmed sequences masked in the current null
   for (int round = 0;; ++round) {
     // The geometry of every significant sequence not verified yet (every verify_step-th pair).
@@ -306,10 +322,8 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
         tried.push_back(&c);
       }
       CheckStereoOnlyNeighbours(tried, options);
-      for (const AppearanceCandidate* c : tried) {
-        verified_pairs[s] += c->confirms;
-        tried_pairs[s] += !c->message.empty();
-      }
+      evidence[s] = CountEvidence(tried);
+      verified_pairs[s] = evidence[s].confirming_pairs;
     }
     if (!verified_new || !options.significance.enabled || round >= options.significance.step_down_rounds) break;
     // Step down: the null of the sequences still waiting is the matrix without the loops already
@@ -379,6 +393,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"view_overlap", c.view_overlap},
                           {"confirms", c.confirms},
                           {"stereo_only", c.stereo_only},
+                          {"near_neighbour", c.near_neighbour},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

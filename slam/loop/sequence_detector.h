@@ -48,6 +48,10 @@ struct SequenceDetectorOptions {
   // on the office, 53-69 % on the lobby (30 deg yaw offsets); twin_corridors' look-alike
   // sequences 30-52 %, and the one that no stronger sequence claims (frames 670-825 against
   // 260-410, p = 9e-6) 39 %: at 0.25 it was accepted (19 false loops), at 0.5 none is.
+  // Pairs the near_revisit_s test rejects are not counted as tried: they verified, and are
+  // temporal neighbours rather than evidence against the alignment (the office's reversed-lap
+  // turn, frames 420-520 against 260-370: 12 of 29 pairs confirm, 8 more are such neighbours;
+  // counted, the sequence failed the fraction; not counted, office 0.715 -> 0.748 at precision 1.0).
   int min_verified_pairs = 3;
   double min_verified_fraction = 0.5;
   // A verified pair is accepted only when the views overlap by at least this much, estimated
@@ -135,6 +139,7 @@ struct AppearanceCandidate {
   double view_overlap = -1;  // the estimate (-1: not computed)
   bool confirms = false;     // verified with the geometry's own counts (confirms its sequence)
   bool stereo_only = false;  // verified by the geometry's stereo fallback
+  bool near_neighbour = false;  // verified, then rejected by the near_revisit_s test
 };
 
 struct SequenceDetectorResult {
@@ -166,6 +171,17 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
 // with at least one geometrically verified pair (`verified_pairs`) can suppress another.
 std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const std::vector<double>& p_values,
                                  const std::vector<int>& verified_pairs, const SequenceDetectorOptions& options);
+
+// The geometry's evidence on one sequence: its pairs that confirm it (verified with the
+// geometry's own counts) and the pairs that count as tried (the geometry ran, and the pair is not
+// a temporal neighbour rejected by near_revisit_s).
+struct SequenceEvidence {
+  int confirming_pairs = 0;
+  int tried_pairs = 0;
+};
+SequenceEvidence CountEvidence(const std::vector<AppearanceCandidate*>& tried);
+// min_verified_pairs and min_verified_fraction on that evidence.
+bool IsConfirmed(const SequenceEvidence& evidence, const SequenceDetectorOptions& options);
 
 // The neighbour test of SequenceDetectorOptions::neighbour_pairs on one sequence's candidates
 // (in order along it): a verified stereo-only pair with no agreeing verified neighbour is

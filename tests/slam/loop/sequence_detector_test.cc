@@ -49,6 +49,39 @@ TEST(StereoOnlyNeighbours, OffByDefaultAndWithoutNeighbours) {
   EXPECT_FALSE(pairs[0].accepted);
 }
 
+// The office's reversed-lap turn: 12 pairs confirm the sequence, 9 fail the geometry and 8 more
+// verify but are temporal neighbours (near_revisit_s). Those 8 count neither way: 12 >= 0.5 x 21
+// confirms it; counted as tried (12 < 0.5 x 29) they would reject a true revisit.
+TEST(SequenceEvidence, TemporalNeighboursCountNeitherWay) {
+  std::vector<AppearanceCandidate> pairs;
+  for (int k = 0; k < 12; ++k) pairs.push_back(Verified(0.1 * k, false));
+  for (int k = 0; k < 9; ++k) {
+    AppearanceCandidate failed;
+    failed.message = "3-D alignment: too few inliers (4)";
+    pairs.push_back(failed);
+  }
+  for (int k = 0; k < 8; ++k) {
+    AppearanceCandidate neighbour;
+    neighbour.near_neighbour = true;
+    neighbour.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
+    pairs.push_back(neighbour);
+  }
+  AppearanceCandidate skipped;  // not tried (verify_step): no message
+  pairs.push_back(skipped);
+  std::vector<AppearanceCandidate*> tried;
+  for (auto& c : pairs) tried.push_back(&c);
+  const SequenceEvidence evidence = CountEvidence(tried);
+  EXPECT_EQ(evidence.confirming_pairs, 12);
+  EXPECT_EQ(evidence.tried_pairs, 21);
+  SequenceDetectorOptions options;
+  options.min_verified_fraction = 0.5;
+  options.min_verified_pairs = 3;
+  EXPECT_TRUE(IsConfirmed(evidence, options));
+  EXPECT_FALSE(IsConfirmed({12, 29}, options));
+  options.min_verified_pairs = 13;
+  EXPECT_FALSE(IsConfirmed(evidence, options));
+}
+
 TEST(SequenceDetectorOptions, NeighbourKeysRoundTrip) {
   const SequenceDetectorOptions read = ReadSequenceDetectorOptions(
       {{"neighbour_pairs", 3}, {"neighbour_agreement_m", 0.4}, {"geometry", {{"stereo_fallback_hypotheses", 0}}}}, "cfg.json");
