@@ -40,6 +40,7 @@ void SequenceDetectorOptions::Check() const {
   if (neighbour_pairs < 0) fail("neighbour_pairs", "expected an integer >= 0");
   if (!(neighbour_agreement_m > 0)) fail("neighbour_agreement_m", "expected a distance > 0");
   if (!(neighbour_agreement_deg > 0)) fail("neighbour_agreement_deg", "expected an angle > 0");
+  if (corner_pose_neighbour_pairs < 1) fail("corner_pose_neighbour_pairs", "expected an integer >= 1");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(near_min_displacement_m >= 0)) fail("near_min_displacement_m", "expected a distance >= 0");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
@@ -49,6 +50,7 @@ void SequenceDetectorOptions::Check() const {
   sequence.Check();
   significance.Check();
   geometry.Check();
+  corner_pose.Check();
 }
 
 SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object, const std::string& source) {
@@ -70,6 +72,7 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("neighbour_pairs", &o.neighbour_pairs);
   fields.Read("neighbour_agreement_m", &o.neighbour_agreement_m);
   fields.Read("neighbour_agreement_deg", &o.neighbour_agreement_deg);
+  fields.Read("corner_pose_neighbour_pairs", &o.corner_pose_neighbour_pairs);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
   fields.Read("detector_name", &o.detector_name);
@@ -79,6 +82,7 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   o.sequence = ReadSequenceOptions(fields.Child("sequence"), path + ".sequence", source);
   o.significance = ReadSignificanceOptions(fields.Child("significance"), path + ".significance", source);
   o.geometry = ReadLoopGeometryOptions(fields.Child("geometry"), path + ".geometry", source);
+  o.corner_pose = ReadCornerLoopPoseOptions(fields.Child("corner_pose"), path + ".corner_pose", source);
   fields.Finish();
   io::CheckOptionsFrom(o, source);
   return o;
@@ -99,6 +103,7 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"neighbour_pairs", o.neighbour_pairs},
           {"neighbour_agreement_m", o.neighbour_agreement_m},
           {"neighbour_agreement_deg", o.neighbour_agreement_deg},
+          {"corner_pose_neighbour_pairs", o.corner_pose_neighbour_pairs},
           {"near_revisit_s", o.near_revisit_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
           {"detector_name", o.detector_name},
@@ -107,7 +112,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"standardize", ToJson(o.standardize)},
           {"sequence", ToJson(o.sequence)},
           {"significance", ToJson(o.significance)},
-          {"geometry", ToJson(o.geometry)}};
+          {"geometry", ToJson(o.geometry)},
+          {"corner_pose", ToJson(o.corner_pose)}};
 }
 
 std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const std::vector<double>& p_values,
@@ -153,28 +159,51 @@ bool IsConfirmed(const SequenceEvidence& evidence, const SequenceDetectorOptions
          evidence.confirming_pairs >= options.min_verified_fraction * static_cast<double>(evidence.tried_pairs);
 }
 
-void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options) {
-  if (options.neighbour_pairs == 0) return;
+namespace {
+// Pairs for which `subject` holds keep their verdict only when a pair at most `pairs` positions
+// away for which `reference` holds puts the query camera within agreement_m per position of
+// where this pair's pose puts it, and its rotation within agreement_deg; the others are marked
+// not verified with `message`.
+template <typename Subject, typename Reference>
+void RejectLonePoses(std::vector<AppearanceCandidate*>& sequence, int pairs, double agreement_m, double agreement_deg,
+                     Subject subject, Reference reference, const char* message) {
   const int n = static_cast<int>(sequence.size());
   std::vector<bool> agrees(sequence.size(), false);
   for (int k = 0; k < n; ++k) {
     const AppearanceCandidate& c = *sequence[k];
-    if (!c.verified || !c.stereo_only) continue;
+    if (!c.verified || !subject(c)) continue;
     const Eigen::Vector3d camera = c.query_from_match.Inverse().translation;
-    for (int d = -options.neighbour_pairs; d <= options.neighbour_pairs && !agrees[k]; ++d) {
-      if (d == 0 || k + d < 0 || k + d >= n || !sequence[k + d]->verified) continue;
+    for (int d = -pairs; d <= pairs && !agrees[k]; ++d) {
+      if (d == 0 || k + d < 0 || k + d >= n || !reference(*sequence[k + d])) continue;
       const AppearanceCandidate& other = *sequence[k + d];
       const double apart_m = (other.query_from_match.Inverse().translation - camera).norm();
       const double apart_deg = geometry::RotationAngleRad(other.query_from_match.rotation.conjugate() * c.query_from_match.rotation) * 180.0 / M_PI;
-      agrees[k] = apart_m <= options.neighbour_agreement_m * std::abs(d) && apart_deg <= options.neighbour_agreement_deg;
+      agrees[k] = apart_m <= agreement_m * std::abs(d) && apart_deg <= agreement_deg;
     }
   }
   for (int k = 0; k < n; ++k) {
     AppearanceCandidate& c = *sequence[k];
-    if (!c.verified || !c.stereo_only || agrees[k]) continue;
+    if (!c.verified || !subject(c) || agrees[k]) continue;
     c.verified = c.confirms = c.accepted = false;
-    c.message = "stereo-only pose agrees with no verified neighbouring pair (neighbour_pairs)";
+    c.message = message;
   }
+}
+}  // namespace
+
+void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options) {
+  if (options.neighbour_pairs == 0) return;
+  RejectLonePoses(
+      sequence, options.neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
+      [](const AppearanceCandidate& c) { return c.stereo_only; }, [](const AppearanceCandidate& c) { return c.verified; },
+      "stereo-only pose agrees with no verified neighbouring pair (neighbour_pairs)");
+}
+
+void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options) {
+  RejectLonePoses(
+      sequence, options.corner_pose_neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
+      [](const AppearanceCandidate& c) { return c.corner_pose; },
+      [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose; },
+      "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)");
 }
 
 Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
@@ -269,9 +298,26 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   auto verify = [&](AppearanceCandidate& c) {
     const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features_of(c.match_frame), features_of(c.query_frame), pair_geometry);
     c.verified = g.success;
-    if (g.success && options.min_view_overlap > 0) {
+    c.query_from_match = g.query_from_match;
+    c.inliers = g.aligned_inliers;
+    // Where the SIFT geometry fails, the corner matcher's pose (corner_loop_pose.h); it never
+    // confirms a sequence and must agree with a neighbour the SIFT geometry verified.
+    std::string corner_message;
+    if (!g.success && options.corner_pose.enabled) {
+      const CornerLoopPose corner =
+          EstimateCornerLoopPose(dataset.Left(c.match_frame), dataset.Right(c.match_frame), dataset.Left(c.query_frame),
+                                 dataset.info().rig, options.corner_pose,
+                                 static_cast<std::uint64_t>(c.query_frame) * 1000003u + static_cast<std::uint64_t>(c.match_frame));
+      if (corner.success) {
+        c.verified = c.corner_pose = true;
+        c.query_from_match = corner.query_from_match;
+        c.inliers = corner.inliers;
+      }
+      corner_message = corner.message;
+    }
+    if (c.verified && options.min_view_overlap > 0) {
       const GridDepth& query_grid = grid_depth_of(c.query_frame);
-      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, dataset.info().rig.camera, g.query_from_match.Inverse(),
+      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, dataset.info().rig.camera, c.query_from_match.Inverse(),
                                                                options.view_overlap, &grid_depth_of(c.match_frame));
       c.view_overlap = overlap.overlap;
       if (overlap.overlap < options.min_view_overlap) {
@@ -280,19 +326,18 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       }
     }
     const double apart_s = (c.query_frame - c.match_frame) / dataset.info().frame_rate_hz;
-    if (c.verified && apart_s < options.near_revisit_s && g.query_from_match.translation.norm() <= options.near_min_displacement_m) {
+    if (c.verified && apart_s < options.near_revisit_s && c.query_from_match.translation.norm() <= options.near_min_displacement_m) {
       c.verified = false;
       c.near_neighbour = true;
       c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
     }
     // The counts only gate the same computation, so the geometry's own verdict follows from them.
-    c.confirms = c.verified && g.essential_inliers >= options.geometry.min_essential_inliers &&
+    c.confirms = c.verified && !c.corner_pose && g.essential_inliers >= options.geometry.min_essential_inliers &&
                  g.aligned_inliers >= options.geometry.min_aligned_inliers;
     c.accepted = c.verified;
     c.stereo_only = g.stereo_only;
-    c.inliers = g.aligned_inliers;
-    c.query_from_match = g.query_from_match;
-    if (c.message.empty()) c.message = g.message;
+    if (c.message.empty()) c.message = c.corner_pose ? corner_message : g.message;
+    if (!c.verified && !c.corner_pose && !corner_message.empty() && c.message == g.message) c.message += "; " + corner_message;
     c.matches = g.matches;
     c.essential_inliers = g.essential_inliers;
     c.rms_m = g.rms_m;
@@ -322,6 +367,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
         tried.push_back(&c);
       }
       CheckStereoOnlyNeighbours(tried, options);
+      CheckCornerPoseNeighbours(tried, options);
       evidence[s] = CountEvidence(tried);
       verified_pairs[s] = evidence[s].confirming_pairs;
     }
@@ -394,6 +440,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"confirms", c.confirms},
                           {"stereo_only", c.stereo_only},
                           {"near_neighbour", c.near_neighbour},
+                          {"corner_pose", c.corner_pose},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

@@ -12,6 +12,7 @@
 #include "slam/io/dataset.h"
 #include "slam/loop/bow_features.h"
 #include "slam/loop/common_mode.h"
+#include "slam/loop/corner_loop_pose.h"
 #include "slam/loop/loop_geometry.h"
 #include "slam/loop/significance.h"
 #include "slam/loop/similarity_standardize.h"
@@ -109,6 +110,18 @@ struct SequenceDetectorOptions {
   SequenceOptions sequence;
   SignificanceOptions significance;
   LoopGeometryOptions geometry;
+  // Where the SIFT geometry fails, a pose from seed 000's corner matcher (corner_loop_pose.h). Such
+  // a pair never confirms its sequence (it cannot let a look-alike through the verified
+  // fraction), and it counts only when a pair at most corner_pose_neighbour_pairs positions away
+  // that the SIFT geometry verified agrees with its pose (neighbour_agreement_m per position,
+  // neighbour_agreement_deg): the matcher's all-wrong match sets on repeated texture give poses
+  // too. Measured at 320x240, precision 1.0 throughout: office 0.748 -> 0.773 (4 spp 0.826 ->
+  // 0.843), lobby 0.567 -> 0.586, twin_corridors 10 Hz 0 false (recall 0.496 -> 0.539), twin
+  // ablation 2 Hz defaults 245 -> 295 accepted, 0 false. With the pose given the matcher's corners
+  // with depth only (instead of its own Harris corners, depth looked up after) office 0.777, lobby
+  // 0.583; neighbour window 6: lobby 0.592, 1: office 0.764, lobby 0.573.
+  CornerLoopPoseOptions corner_pose;
+  int corner_pose_neighbour_pairs = 3;
 
   void Check() const;
 };
@@ -140,6 +153,7 @@ struct AppearanceCandidate {
   bool confirms = false;     // verified with the geometry's own counts (confirms its sequence)
   bool stereo_only = false;  // verified by the geometry's stereo fallback
   bool near_neighbour = false;  // verified, then rejected by the near_revisit_s test
+  bool corner_pose = false;     // the pose is the corner matcher's (corner_loop_pose.h)
 };
 
 struct SequenceDetectorResult {
@@ -187,6 +201,9 @@ bool IsConfirmed(const SequenceEvidence& evidence, const SequenceDetectorOptions
 // (in order along it): a verified stereo-only pair with no agreeing verified neighbour is
 // marked not verified (verified, confirms and accepted false, message set).
 void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options);
+// The same test for the pairs verified by the corner pose (SequenceDetectorOptions::corner_pose),
+// against the pairs the SIFT geometry verified, over corner_pose_neighbour_pairs positions.
+void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options);
 
 // The whole detector on a dataset; `frames` empty = every frame_step-th frame.
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,

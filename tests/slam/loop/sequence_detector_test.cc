@@ -82,6 +82,36 @@ TEST(SequenceEvidence, TemporalNeighboursCountNeitherWay) {
   EXPECT_FALSE(IsConfirmed(evidence, options));
 }
 
+// A corner-matcher pose counts only next to a pair the SIFT geometry verified that agrees with
+// it; another corner pose is no such reference.
+TEST(CornerPoseNeighbours, NeedAnAgreeingSiftVerifiedNeighbour) {
+  SequenceDetectorOptions options;
+  options.corner_pose_neighbour_pairs = 3;
+  options.neighbour_agreement_m = 0.5;
+  auto corner = [](double camera_x_m) {
+    AppearanceCandidate c = Verified(camera_x_m, false);
+    c.corner_pose = true;
+    return c;
+  };
+  // 0: SIFT; 1: corner pose agreeing; 2: corner pose 3 m off; 3-5: SIFT failures; 6, 7: corner
+  // poses with only each other (and the failures) within 3 positions.
+  std::vector<AppearanceCandidate> pairs = {Verified(0.0, false), corner(0.2), corner(3.4), {}, {}, {}, corner(1.2), corner(1.4)};
+  for (int k = 3; k <= 5; ++k) pairs[k].message = "3-D alignment: too few inliers (2)";
+  std::vector<AppearanceCandidate*> sequence;
+  for (auto& c : pairs) sequence.push_back(&c);
+  CheckCornerPoseNeighbours(sequence, options);
+  EXPECT_TRUE(pairs[1].verified && pairs[1].accepted);
+  EXPECT_FALSE(pairs[2].verified || pairs[2].accepted);
+  EXPECT_NE(pairs[2].message.find("corner pose agrees with no pair"), std::string::npos) << pairs[2].message;
+  EXPECT_FALSE(pairs[6].verified);
+  EXPECT_FALSE(pairs[7].verified);
+  EXPECT_TRUE(pairs[0].verified);  // SIFT poses are not judged
+  // The key is read and checked.
+  EXPECT_EQ(ReadSequenceDetectorOptions({{"corner_pose_neighbour_pairs", 5}}, "x").corner_pose_neighbour_pairs, 5);
+  EXPECT_THROW(ReadSequenceDetectorOptions({{"corner_pose_neighbour_pairs", 0}}, "x"), InputError);
+  EXPECT_FALSE(ReadSequenceDetectorOptions({{"corner_pose", {{"enabled", false}}}}, "x").corner_pose.enabled);
+}
+
 TEST(SequenceDetectorOptions, NeighbourKeysRoundTrip) {
   const SequenceDetectorOptions read = ReadSequenceDetectorOptions(
       {{"neighbour_pairs", 3}, {"neighbour_agreement_m", 0.4}, {"geometry", {{"stereo_fallback_hypotheses", 0}}}}, "cfg.json");
