@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -40,6 +41,8 @@ void SequenceDetectorOptions::Check() const {
   if (neighbour_pairs < 0) fail("neighbour_pairs", "expected an integer >= 0");
   if (!(neighbour_agreement_m > 0)) fail("neighbour_agreement_m", "expected a distance > 0");
   if (!(neighbour_agreement_deg > 0)) fail("neighbour_agreement_deg", "expected an angle > 0");
+  if (extend_pairs < 0) fail("extend_pairs", "expected an integer >= 0");
+  if (extend_max_gap < 0) fail("extend_max_gap", "expected an integer >= 0");
   if (corner_pose_neighbour_pairs < 1) fail("corner_pose_neighbour_pairs", "expected an integer >= 1");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(near_min_displacement_m >= 0)) fail("near_min_displacement_m", "expected a distance >= 0");
@@ -73,6 +76,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("neighbour_agreement_m", &o.neighbour_agreement_m);
   fields.Read("neighbour_agreement_deg", &o.neighbour_agreement_deg);
   fields.Read("corner_pose_neighbour_pairs", &o.corner_pose_neighbour_pairs);
+  fields.Read("extend_pairs", &o.extend_pairs);
+  fields.Read("extend_max_gap", &o.extend_max_gap);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
   fields.Read("detector_name", &o.detector_name);
@@ -104,6 +109,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"neighbour_agreement_m", o.neighbour_agreement_m},
           {"neighbour_agreement_deg", o.neighbour_agreement_deg},
           {"corner_pose_neighbour_pairs", o.corner_pose_neighbour_pairs},
+          {"extend_pairs", o.extend_pairs},
+          {"extend_max_gap", o.extend_max_gap},
           {"near_revisit_s", o.near_revisit_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
           {"detector_name", o.detector_name},
@@ -160,6 +167,21 @@ bool IsConfirmed(const SequenceEvidence& evidence, const SequenceDetectorOptions
 }
 
 namespace {
+// Two pairs `positions` apart along a sequence agree when their poses put the query camera within
+// agreement_m per position of each other (in the match camera's frame) and turn it alike within
+// agreement_deg: along a sequence both traversals move on, so the loop pose changes by decimetres
+// from pair to pair.
+bool PosesAgree(const AppearanceCandidate& a, const AppearanceCandidate& b, int positions, double agreement_m,
+                double agreement_deg) {
+  const double apart_m = (a.query_from_match.Inverse().translation - b.query_from_match.Inverse().translation).norm();
+  const double apart_deg = geometry::RotationAngleRad(b.query_from_match.rotation.conjugate() * a.query_from_match.rotation) * 180.0 / M_PI;
+  return apart_m <= agreement_m * positions && apart_deg <= agreement_deg;
+}
+bool PosesAgree(const AppearanceCandidate& a, const AppearanceCandidate& b, int positions,
+                const SequenceDetectorOptions& options) {
+  return PosesAgree(a, b, positions, options.neighbour_agreement_m, options.neighbour_agreement_deg);
+}
+
 // Pairs for which `subject` holds keep their verdict only when a pair at most `pairs` positions
 // away for which `reference` holds puts the query camera within agreement_m per position of
 // where this pair's pose puts it, and its rotation within agreement_deg; the others are marked
@@ -172,13 +194,9 @@ void RejectLonePoses(std::vector<AppearanceCandidate*>& sequence, int pairs, dou
   for (int k = 0; k < n; ++k) {
     const AppearanceCandidate& c = *sequence[k];
     if (!c.verified || !subject(c)) continue;
-    const Eigen::Vector3d camera = c.query_from_match.Inverse().translation;
     for (int d = -pairs; d <= pairs && !agrees[k]; ++d) {
       if (d == 0 || k + d < 0 || k + d >= n || !reference(*sequence[k + d])) continue;
-      const AppearanceCandidate& other = *sequence[k + d];
-      const double apart_m = (other.query_from_match.Inverse().translation - camera).norm();
-      const double apart_deg = geometry::RotationAngleRad(other.query_from_match.rotation.conjugate() * c.query_from_match.rotation) * 180.0 / M_PI;
-      agrees[k] = apart_m <= agreement_m * std::abs(d) && apart_deg <= agreement_deg;
+      agrees[k] = PosesAgree(c, *sequence[k + d], std::abs(d), agreement_m, agreement_deg);
     }
   }
   for (int k = 0; k < n; ++k) {
@@ -262,6 +280,67 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
     }
   }
   return result;
+}
+
+void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
+                             const std::function<void(AppearanceCandidate&)>& verify, const SequenceDetectorOptions& options,
+                             SequenceDetectorResult* result_ptr) {
+  SequenceDetectorResult& result = *result_ptr;
+  const size_t num_sequences = result.sequences.size();
+  LB_CHECK(accepted_sequence.size() == num_sequences && result.p_values.size() == num_sequences, "one flag per sequence");
+  const int rows = static_cast<int>(result.frames.size());
+  std::vector<AppearanceCandidate> extensions;
+  for (size_t s = 0; s < num_sequences && options.extend_pairs > 0; ++s) {
+    const Sequence& sequence = result.sequences[s];
+    if (sequence.pairs.empty() || !accepted_sequence[s]) continue;
+    std::set<int> rows_used;
+    for (const auto& pair : sequence.pairs) rows_used.insert(pair.first);
+    const int column_step = sequence.reversed ? -1 : 1;
+    for (const int direction : {-1, 1}) {
+      auto [i, j] = direction < 0 ? sequence.pairs.front() : sequence.pairs.back();
+      // The pair the extension continues from: the end pair (for a corner pose's agreement).
+      const AppearanceCandidate* previous = nullptr;
+      for (const AppearanceCandidate& c : result.candidates) {
+        if (c.sequence == static_cast<int>(s) && c.query_frame == result.frames[static_cast<size_t>(i)] &&
+            c.match_frame == result.frames[static_cast<size_t>(j)]) {
+          previous = &c;
+        }
+      }
+      if (previous == nullptr || !previous->accepted) continue;
+      AppearanceCandidate last = *previous;
+      int last_step = -1;  // the step of `last` (the end pair: before the first step, k = 0)
+      int failures = 0;    // consecutive pairs that did not verify
+      for (int k = 0; k < options.extend_pairs; ++k) {
+        i += direction;
+        // At the matrix's edge the path runs on along the query images only.
+        if (j + direction * column_step >= 0 && j + direction * column_step < rows) j += direction * column_step;
+        if (i < 0 || i >= rows || i - j < options.sequence.min_separation || rows_used.contains(i)) break;
+        AppearanceCandidate c;
+        c.query_frame = result.frames[static_cast<size_t>(i)];
+        c.match_frame = result.frames[static_cast<size_t>(j)];
+        c.sequence = static_cast<int>(s);
+        c.p_value = result.p_values[s];
+        c.score = 1.0 - c.p_value;
+        c.significant = true;
+        c.extension = true;
+        verify(c);
+        if (c.verified && c.corner_pose && !PosesAgree(c, last, k - last_step, options)) {
+          c.verified = c.confirms = false;
+          c.message = "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
+        }
+        c.accepted = c.verified;
+        extensions.push_back(c);
+        if (!c.verified) {
+          if (++failures > options.extend_max_gap) break;
+          continue;
+        }
+        failures = 0;
+        last = c;
+        last_step = k;
+      }
+    }
+  }
+  result.candidates.insert(result.candidates.end(), extensions.begin(), extensions.end());
 }
 
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
@@ -412,6 +491,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.look_alike = true;
     c.accepted = false;
   }
+  std::vector<bool> accepted_sequence(num_sequences);
+  for (size_t s = 0; s < num_sequences; ++s) accepted_sequence[s] = confirmed(s) && !result.look_alike[s];
+  ExtendAcceptedSequences(accepted_sequence, verify, options, &result);
   return result;
 }
 
@@ -441,6 +523,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"stereo_only", c.stereo_only},
                           {"near_neighbour", c.near_neighbour},
                           {"corner_pose", c.corner_pose},
+                          {"extension", c.extension},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -122,6 +123,17 @@ struct SequenceDetectorOptions {
   // 0.583; neighbour window 6: lobby 0.592, 1: office 0.764, lobby 0.573.
   CornerLoopPoseOptions corner_pose;
   int corner_pose_neighbour_pairs = 3;
+  // Past each end of an accepted sequence (confirmed, not a look-alike), up to this many pairs
+  // are tried one matrix row at a time in the sequence's direction (along the query images only
+  // where the match side reaches the matrix's edge), each with the same geometry and tests, until
+  // more than extend_max_gap pairs in a row fail; a corner pose must agree with the last accepted
+  // pair before it. Why: Smith-Waterman ends a path where the similarity fades, and the first
+  // lap's return onto frame 0 is a vertical run at the matrix's edge that no diagonal path
+  // reaches (office frames 190-215 against 0). Measured at 320x240 (1 spp, precision 1.0):
+  // office 0.773 -> 0.798, lobby 0.586 -> 0.598 (gap 0) / 0.607 (gap 1), twin_corridors 0
+  // false; 16 or 40 pairs find no more. 0 = off.
+  int extend_pairs = 8;
+  int extend_max_gap = 1;
 
   void Check() const;
 };
@@ -154,6 +166,7 @@ struct AppearanceCandidate {
   bool stereo_only = false;  // verified by the geometry's stereo fallback
   bool near_neighbour = false;  // verified, then rejected by the near_revisit_s test
   bool corner_pose = false;     // the pose is the corner matcher's (corner_loop_pose.h)
+  bool extension = false;       // past an end of its sequence (SequenceDetectorOptions::extend_pairs)
 };
 
 struct SequenceDetectorResult {
@@ -204,6 +217,15 @@ void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, cons
 // The same test for the pairs verified by the corner pose (SequenceDetectorOptions::corner_pose),
 // against the pairs the SIFT geometry verified, over corner_pose_neighbour_pairs positions.
 void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options);
+
+// SequenceDetectorOptions::extend_pairs: past each end of every sequence with
+// accepted_sequence[s] set (and its end pair accepted), one matrix row at a time, new candidates
+// (extension = true) through `verify` (the detector's geometry and tests: it sets verified,
+// confirms, corner_pose, message and the pose), appended to result->candidates, accepted when
+// verified.
+void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
+                             const std::function<void(AppearanceCandidate&)>& verify, const SequenceDetectorOptions& options,
+                             SequenceDetectorResult* result);
 
 // The whole detector on a dataset; `frames` empty = every frame_step-th frame.
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,

@@ -112,6 +112,71 @@ TEST(CornerPoseNeighbours, NeedAnAgreeingSiftVerifiedNeighbour) {
   EXPECT_FALSE(ReadSequenceDetectorOptions({{"corner_pose", {{"enabled", false}}}}, "x").corner_pose.enabled);
 }
 
+// Extension past the ends of an accepted sequence: rows of frame 5 r; the sequence pairs rows
+// (12, 0), (13, 1), (14, 2). Before its start the match side is at the matrix's edge, so the
+// path runs on along the query rows (11, 0), (10, 0) until min_separation (10) stops it; after
+// its end it goes on diagonally, over one failing pair (row 16) with extend_max_gap 1, and stops
+// there with 0. A second, not accepted sequence is not extended.
+TEST(SequenceExtension, RunsOnPastBothEndsWhileTheGeometryVerifies) {
+  auto make_result = [] {
+    SequenceDetectorResult result;
+    for (int r = 0; r < 20; ++r) result.frames.push_back(5 * r);
+    Sequence sequence;
+    sequence.pairs = {{12, 0}, {13, 1}, {14, 2}};
+    Sequence other;
+    other.pairs = {{18, 5}, {19, 6}};
+    result.sequences = {sequence, other};
+    result.p_values = {1e-6, 1e-6};
+    for (size_t s = 0; s < 2; ++s) {
+      for (const auto& [i, j] : result.sequences[s].pairs) {
+        AppearanceCandidate c = Verified(0.1 * i, false);
+        c.query_frame = 5 * i;
+        c.match_frame = 5 * j;
+        c.sequence = static_cast<int>(s);
+        result.candidates.push_back(c);
+      }
+    }
+    return result;
+  };
+  std::vector<std::pair<int, int>> tried;
+  auto verify = [&tried](AppearanceCandidate& c) {
+    tried.emplace_back(c.query_frame, c.match_frame);
+    c.verified = c.query_frame != 80;  // row 16 fails
+    c.message = c.verified ? "ok" : "3-D alignment: too few inliers (3)";
+    c.query_from_match = geometry::Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.1 * c.query_frame / 5.0, 0, 0));
+  };
+  SequenceDetectorOptions options;
+  options.extend_pairs = 8;
+  options.extend_max_gap = 1;
+  SequenceDetectorResult result = make_result();
+  ExtendAcceptedSequences({true, false}, verify, options, &result);
+  const std::vector<std::pair<int, int>> expected = {{55, 0}, {50, 0}, {75, 15}, {80, 20}, {85, 25}, {90, 30}, {95, 35}};
+  EXPECT_EQ(tried, expected);
+  ASSERT_EQ(result.candidates.size(), 5u + expected.size());
+  int accepted = 0;
+  for (size_t k = 5; k < result.candidates.size(); ++k) {
+    const AppearanceCandidate& c = result.candidates[k];
+    EXPECT_TRUE(c.extension);
+    EXPECT_EQ(c.sequence, 0);
+    EXPECT_EQ(c.accepted, c.query_frame != 80);
+    accepted += c.accepted;
+  }
+  EXPECT_EQ(accepted, 6);
+
+  tried.clear();
+  options.extend_max_gap = 0;
+  result = make_result();
+  ExtendAcceptedSequences({true, false}, verify, options, &result);
+  EXPECT_EQ(tried, (std::vector<std::pair<int, int>>{{55, 0}, {50, 0}, {75, 15}, {80, 20}}));
+
+  tried.clear();
+  options.extend_pairs = 0;
+  result = make_result();
+  ExtendAcceptedSequences({true, true}, verify, options, &result);
+  EXPECT_TRUE(tried.empty());
+  EXPECT_EQ(result.candidates.size(), 5u);
+}
+
 TEST(SequenceDetectorOptions, NeighbourKeysRoundTrip) {
   const SequenceDetectorOptions read = ReadSequenceDetectorOptions(
       {{"neighbour_pairs", 3}, {"neighbour_agreement_m", 0.4}, {"geometry", {{"stereo_fallback_hypotheses", 0}}}}, "cfg.json");
