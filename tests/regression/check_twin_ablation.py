@@ -14,9 +14,9 @@ The guards overlap, so each is removed from a configuration that needs it:
   no_common_mode, no_significance and neither remove one more from it. In today's pipeline the
   standardisation takes out what a one-signed component carries, so removing the common mode
   there changes nothing on this run; in the seed's, it is the only normalisation.
-Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 245 / 0,
-no_verified_fraction 273 / 28, no_look_alike 375 / 100, seed_guards 126 / 0, no_common_mode
-132 / 0, no_significance 141 / 15, neither 156 / 24.
+Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 297 / 0,
+no_verified_fraction 335 / 38, no_look_alike 479 / 147, seed_guards 147 / 0, no_common_mode
+151 / 0, no_significance 169 / 22, neither 187 / 36.
 So asserted: defaults and seed_guards accept none; no_verified_fraction, no_significance and
 neither accept at least one false loop; no_look_alike accepts more than no_verified_fraction
 (look-alike suppression cuts the false loops when the verified-fraction rule does not guard);
