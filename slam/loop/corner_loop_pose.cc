@@ -1,13 +1,12 @@
 #include "slam/loop/corner_loop_pose.h"
 
-#include <algorithm>
-
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 #include "slam/loop/corner_matcher.h"
 #include "slam/odometry/pose_ransac.h"
 
 namespace loopbench::loop {
+
 void CornerLoopPoseOptions::Check() const {
   auto fail = [](const char* field, const char* expected) {
     throw InputError("options", std::string("loop.appearance.corner_pose.") + field, expected);

@@ -34,7 +34,8 @@ struct CornerLoopPoseOptions {
   // Corners nearer / farther than this are not used (m), as the SIFT geometry's depth bounds.
   double min_depth_m = 0.3;
   double max_depth_m = 20.0;
-  // The corner matcher (JSON "matcher", loop.corner's keys; its own defaults: the affine warp).
+  // The corner matcher: its own defaults (the affine warp), not read from JSON (loop.corner is the
+  // standalone matcher's and the verifier's).
   CornerMatcherOptions matcher;
   // P3P + RANSAC: inlier threshold (px) and sample stream seed.
   double max_reprojection_px = 2.0;
