@@ -22,6 +22,20 @@ const Value& CachedForFrame(std::map<int, Value>& cache, int frame, const Make& 
   if (it == cache.end()) it = cache.emplace(frame, make(frame)).first;
   return it->second;
 }
+
+// The candidate of matrix cell (i, j) of sequence s: frames, sequence, p-value and score.
+AppearanceCandidate SequenceCandidate(const SequenceDetectorResult& result, size_t s, int i, int j) {
+  AppearanceCandidate c;
+  c.query_frame = result.frames[static_cast<size_t>(i)];
+  c.match_frame = result.frames[static_cast<size_t>(j)];
+  c.sequence = static_cast<int>(s);
+  c.p_value = result.p_values[s];
+  c.score = 1.0 - c.p_value;
+  return c;
+}
+
+constexpr const char* kLoneCornerPose =
+    "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
 }  // namespace
 
 void SequenceDetectorOptions::Check() const {
@@ -177,10 +191,6 @@ bool PosesAgree(const AppearanceCandidate& a, const AppearanceCandidate& b, int 
   const double apart_deg = geometry::RotationAngleRad(b.query_from_match.rotation.conjugate() * a.query_from_match.rotation) * 180.0 / M_PI;
   return apart_m <= agreement_m * positions && apart_deg <= agreement_deg;
 }
-bool PosesAgree(const AppearanceCandidate& a, const AppearanceCandidate& b, int positions,
-                const SequenceDetectorOptions& options) {
-  return PosesAgree(a, b, positions, options.neighbour_agreement_m, options.neighbour_agreement_deg);
-}
 
 // Pairs for which `subject` holds keep their verdict only when a pair at most `pairs` positions
 // away for which `reference` holds puts the query camera within agreement_m per position of
@@ -221,7 +231,7 @@ void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, cons
       sequence, options.corner_pose_neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
       [](const AppearanceCandidate& c) { return c.corner_pose; },
       [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose; },
-      "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)");
+      kLoneCornerPose);
 }
 
 Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
@@ -265,17 +275,10 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
   }
   result.look_alike.assign(result.sequences.size(), false);  // decided after the geometry
   for (size_t s = 0; s < result.sequences.size(); ++s) {
-    const double p = result.p_values[s];
-    const bool significant = options.significance.Accepts(p);
+    const bool significant = options.significance.Accepts(result.p_values[s]);
     for (const auto& [i, j] : result.sequences[s].pairs) {
-      AppearanceCandidate c;
-      c.query_frame = frames[i];
-      c.match_frame = frames[j];
-      c.sequence = static_cast<int>(s);
-      c.p_value = p;
-      c.score = 1.0 - p;
-      c.significant = significant;
-      c.accepted = significant;
+      AppearanceCandidate c = SequenceCandidate(result, s, i, j);
+      c.significant = c.accepted = significant;
       result.candidates.push_back(c);
     }
   }
@@ -315,18 +318,13 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
         // At the matrix's edge the path runs on along the query images only.
         if (j + direction * column_step >= 0 && j + direction * column_step < rows) j += direction * column_step;
         if (i < 0 || i >= rows || i - j < options.sequence.min_separation || rows_used.contains(i)) break;
-        AppearanceCandidate c;
-        c.query_frame = result.frames[static_cast<size_t>(i)];
-        c.match_frame = result.frames[static_cast<size_t>(j)];
-        c.sequence = static_cast<int>(s);
-        c.p_value = result.p_values[s];
-        c.score = 1.0 - c.p_value;
-        c.significant = true;
+        AppearanceCandidate c = SequenceCandidate(result, s, i, j);
+        c.significant = true;  // its sequence was accepted
         c.extension = true;
         verify(c);
-        if (c.verified && c.corner_pose && !PosesAgree(c, last, k - last_step, options)) {
+        if (c.verified && c.corner_pose && !PosesAgree(c, last, k - last_step, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
           c.verified = c.confirms = false;
-          c.message = "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
+          c.message = kLoneCornerPose;
         }
         c.accepted = c.verified;
         extensions.push_back(c);
@@ -415,8 +413,10 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
                  g.aligned_inliers >= options.geometry.min_aligned_inliers;
     c.accepted = c.verified;
     c.stereo_only = g.stereo_only;
-    if (c.message.empty()) c.message = c.corner_pose ? corner_message : g.message;
-    if (!c.verified && !c.corner_pose && !corner_message.empty() && c.message == g.message) c.message += "; " + corner_message;
+    if (c.message.empty()) {
+      // The verdict of whichever geometry gave the pose; where both failed, both reasons.
+      c.message = c.corner_pose ? corner_message : corner_message.empty() ? g.message : g.message + "; " + corner_message;
+    }
     c.matches = g.matches;
     c.essential_inliers = g.essential_inliers;
     c.rms_m = g.rms_m;
@@ -425,7 +425,6 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   const size_t num_sequences = result.sequences.size();
   std::vector<bool> geometry_run(num_sequences, false);
   std::vector<SequenceEvidence> evidence(num_sequences);
-  std::vector<int> verified_pairs(num_sequences, 0);  // confirming pairs, for FindLookAlikes
   auto confirmed = [&](size_t s) { return geometry_run[s] && IsConfirmed(evidence[s], options); };
   size_t explained_before = 0;  // confirmed sequences masked in the current null
   for (int round = 0;; ++round) {
@@ -448,7 +447,6 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       CheckStereoOnlyNeighbours(tried, options);
       CheckCornerPoseNeighbours(tried, options);
       evidence[s] = CountEvidence(tried);
-      verified_pairs[s] = evidence[s].confirming_pairs;
     }
     if (!verified_new || !options.significance.enabled || round >= options.significance.step_down_rounds) break;
     // Step down: the null of the sequences still waiting is the matrix without the loops already
@@ -485,7 +483,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   for (AppearanceCandidate& c : result.candidates) {
     if (!confirmed(static_cast<size_t>(c.sequence))) c.accepted = false;
   }
-  result.look_alike = FindLookAlikes(result.sequences, result.p_values, verified_pairs, options);
+  std::vector<int> confirming_pairs;
+  for (const SequenceEvidence& e : evidence) confirming_pairs.push_back(e.confirming_pairs);
+  result.look_alike = FindLookAlikes(result.sequences, result.p_values, confirming_pairs, options);
   for (AppearanceCandidate& c : result.candidates) {
     if (!result.look_alike[static_cast<size_t>(c.sequence)]) continue;
     c.look_alike = true;

@@ -63,11 +63,16 @@ Method ParseMethod(const std::string& name) {
   throw InputError("--method", "", "expected corner, sift or sift-ransac, got \"" + name + "\"");
 }
 
+// Step 1's candidate of the corner matcher: the two corners and their NCC.
+struct InitialMatch {
+  cv::Point2f a, b;
+  float ncc = 0;
+};
+
 struct Matched {
   std::vector<loop::PointMatch> matches;
   std::vector<loop::CirclePair> circles;
-  std::vector<loop::PointMatch> initial;  // corner: step 1's NCC candidates, with their scores
-  std::vector<float> initial_scores;
+  std::vector<InitialMatch> initial;  // corner only
   std::string message;
   std::string stats;
   double seconds = 0;
@@ -83,9 +88,7 @@ Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, co
     matched.matches = std::move(result.matches);
     matched.circles = std::move(result.circles);
     for (const loop::IndexMatch& m : result.initial_matches) {
-      matched.initial.push_back({result.corners_a[static_cast<size_t>(m.a)], result.corners_b[static_cast<size_t>(m.b)],
-                                 loop::MatchOrigin::kInitial});
-      matched.initial_scores.push_back(m.score);
+      matched.initial.push_back({result.corners_a[static_cast<size_t>(m.a)], result.corners_b[static_cast<size_t>(m.b)], m.score});
     }
     matched.corner_timings = result.timings;
     matched.message = result.message;
@@ -158,13 +161,11 @@ void WriteVisualisation(const std::filesystem::path& file, const cv::Mat& a, con
 }
 
 // Step 1's candidates (mutual top-k NCC), to see how many right matches the triples start from.
-void WriteInitialCsv(const std::filesystem::path& file, const std::vector<loop::PointMatch>& initial,
-                     const std::vector<float>& scores) {
+void WriteInitialCsv(const std::filesystem::path& file, const std::vector<InitialMatch>& initial) {
   std::string text = "xa,ya,xb,yb,ncc\n";
   char line[160];
-  for (size_t k = 0; k < initial.size(); ++k) {
-    const loop::PointMatch& m = initial[k];
-    std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%.4f\n", m.a.x, m.a.y, m.b.x, m.b.y, scores[k]);
+  for (const InitialMatch& m : initial) {
+    std::snprintf(line, sizeof(line), "%.3f,%.3f,%.3f,%.3f,%.4f\n", m.a.x, m.a.y, m.b.x, m.b.y, m.ncc);
     text += line;
   }
   io::WriteFileAtomic(file, text);
@@ -219,7 +220,7 @@ std::function<int()> SetupMatch(CLI::App& sub) {
     std::sort(seconds.begin(), seconds.end());
     WriteMatchesCsv(args->out, matched.matches);
     if (!args->circles.empty()) WriteCirclesCsv(args->circles, matched.circles);
-    if (!args->initial.empty()) WriteInitialCsv(args->initial, matched.initial, matched.initial_scores);
+    if (!args->initial.empty()) WriteInitialCsv(args->initial, matched.initial);
     if (!args->viz.empty()) WriteVisualisation(args->viz, a, b, matched);
     std::printf("%s: %zu matches, %zu circles (%s)%s%s\nmatching time: %.3f ms\n", args->method.c_str(),
                 matched.matches.size(), matched.circles.size(), matched.stats.c_str(),
