@@ -38,8 +38,9 @@ double Median(std::vector<double> values) {
   return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-// The renderer's tiling, but each tile only traces and stores tfar.
-void TraceView(const StereoRenderer& renderer, const CameraRays& rays, bool packets, cv::Mat* tfar) {
+// The renderer's tiling and order (each tile in every view of the pair before the next tile), but
+// each tile only traces and stores tfar.
+void TraceViews(const StereoRenderer& renderer, const CameraRays* views, int num_views, bool packets, cv::Mat* tfar) {
   const geometry::PinholeCamera& camera = renderer.rig().camera;
   const int width = camera.width_px;
   const int height = camera.height_px;
@@ -47,7 +48,7 @@ void TraceView(const StereoRenderer& renderer, const CameraRays& rays, bool pack
   const int tiles_x = (width + tile - 1) / tile;
   const int tiles_y = (height + tile - 1) / tile;
   RTCScene scene = renderer.embree_scene().handle();
-  auto trace_tile = [&](int tile_index) {
+  auto trace_tile = [&](const CameraRays& rays, int tile_index) {
     const int tx0 = (tile_index % tiles_x) * tile;
     const int ty0 = (tile_index / tiles_x) * tile;
     const int x_end = std::min(tx0 + tile, width);
@@ -83,7 +84,9 @@ void TraceView(const StereoRenderer& renderer, const CameraRays& rays, bool pack
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
         [&](const tbb::blocked_range<int>& range) {
-          for (int t = range.begin(); t != range.end(); ++t) trace_tile(t);
+          for (int t = range.begin(); t != range.end(); ++t) {
+            for (int v = 0; v < num_views; ++v) trace_tile(views[v], t);
+          }
         },
         tbb::simple_partitioner());
   });
@@ -116,41 +119,45 @@ RenderBenchmarkResult RunRenderBenchmark(const Scene& scene, const geometry::Ste
   }
   cv::Mat tfar(rig.camera.height_px, rig.camera.width_px, CV_32FC1);
 
-  // Besides wall time, the process CPU time of (a) and (c) is recorded, which other load on a
-  // shared machine disturbs far less than the wall clock.
-  auto time_trace = [&](bool packets, double* cpu_ms) {
-    std::vector<double> per_pair_ms, per_pair_cpu_ms;
-    for (int rep = -1; rep < repetitions; ++rep) {  // rep -1 warms caches and the thread pool
-      const Clock::time_point start = Clock::now();
-      const double cpu_start = ProcessCpuMs();
-      for (const CameraRays& view : views) TraceView(renderer, view, packets, &tfar);
-      if (rep < 0) continue;
-      per_pair_ms.push_back(MillisecondsSince(start) / result.num_poses);
-      per_pair_cpu_ms.push_back((ProcessCpuMs() - cpu_start) / result.num_poses);
-    }
-    *cpu_ms = Median(per_pair_cpu_ms);
-    return Median(per_pair_ms);
-  };
-  double single_cpu_ms = 0;
-  result.packet_trace_ms = time_trace(true, &result.packet_trace_cpu_ms);
-  result.single_trace_ms = time_trace(false, &single_cpu_ms);
-  // Hit fraction of the last traced view (the right view of the last pose) as a sanity figure.
-  result.hit_fraction = static_cast<double>(cv::countNonZero(tfar < std::numeric_limits<float>::infinity())) /
-                        static_cast<double>(tfar.total());
-
-  std::vector<double> render_ms, render_cpu_ms;
+  // The single rays first, on their own: they take several times longer and are not part of
+  // the ratio.
+  for (int rep = -1; rep < repetitions; ++rep) {  // rep -1 warms caches and the thread pool
+    const Clock::time_point start = Clock::now();
+    for (std::size_t v = 0; v < views.size(); v += 2) TraceViews(renderer, &views[v], 2, false, &tfar);
+    if (rep >= 0) result.single_trace_ms += MillisecondsSince(start) / result.num_poses / repetitions;
+  }
+  // (a) and (c) alternate within each repetition and the ratio is taken per repetition, so that
+  // a change in the machine's speed (other load on a shared machine, clock changes) over the
+  // run moves both sides of a ratio alike. Besides wall time, the process CPU time is recorded.
+  std::vector<double> trace_ms, trace_cpu_ms, render_ms, render_cpu_ms, ratios;
   // Reused across frames like the trace's output buffer, so both pay the same for memory.
   StereoRenderer::StereoViews stereo;
   for (int rep = -1; rep < repetitions; ++rep) {
-    const Clock::time_point start = Clock::now();
-    const double cpu_start = ProcessCpuMs();
+    Clock::time_point start = Clock::now();
+    double cpu_start = ProcessCpuMs();
+    for (std::size_t v = 0; v < views.size(); v += 2) TraceViews(renderer, &views[v], 2, true, &tfar);
+    const double trace = MillisecondsSince(start) / result.num_poses;
+    const double trace_cpu = (ProcessCpuMs() - cpu_start) / result.num_poses;
+    start = Clock::now();
+    cpu_start = ProcessCpuMs();
     for (const geometry::Rigid3d& pose : world_from_left_cam) renderer.RenderStereo(pose, &stereo);
+    const double render = MillisecondsSince(start) / result.num_poses;
+    const double render_cpu = (ProcessCpuMs() - cpu_start) / result.num_poses;
     if (rep < 0) continue;
-    render_ms.push_back(MillisecondsSince(start) / result.num_poses);
-    render_cpu_ms.push_back((ProcessCpuMs() - cpu_start) / result.num_poses);
+    trace_ms.push_back(trace);
+    trace_cpu_ms.push_back(trace_cpu);
+    render_ms.push_back(render);
+    render_cpu_ms.push_back(render_cpu);
+    ratios.push_back(render / trace);
   }
-  result.render_cpu_ms = Median(render_cpu_ms);
+  result.packet_trace_ms = Median(trace_ms);
+  result.packet_trace_cpu_ms = Median(trace_cpu_ms);
   result.render_ms = Median(render_ms);
+  result.render_cpu_ms = Median(render_cpu_ms);
+  result.render_over_packet = Median(ratios);
+  // Hit fraction of the last traced view (the right view of the last pose) as a sanity figure.
+  result.hit_fraction = static_cast<double>(cv::countNonZero(tfar < std::numeric_limits<float>::infinity())) /
+                        static_cast<double>(tfar.total());
   renderer.embree_scene().device().ThrowIfError("the render benchmark");
   return result;
 }
@@ -163,7 +170,7 @@ std::string FormatRenderBenchmark(const RenderBenchmarkResult& r) {
                 "  raw packet trace (rtcIntersect16, tfar only): %9.3f ms per stereo pair\n"
                 "  single rays (rtcIntersect1, tfar only):       %9.3f ms per stereo pair\n"
                 "  full render (spp=%d, shadows=%s, mipmapping=%s): %9.3f ms per stereo pair\n"
-                "  render / packet trace = %.2f, single-ray / packet = %.2f\n"
+                "  render / packet trace = %.2f (median of the repetitions' ratios), single-ray / packet = %.2f\n"
                 "  cpu time: packet trace %.3f ms, render %.3f ms per stereo pair, render / packet trace = %.2f\n",
                 r.width_px, r.height_px, r.num_triangles, r.num_poses, r.repetitions, r.options.threads, r.build_ms,
                 r.hit_fraction, r.packet_trace_ms, r.single_trace_ms, r.options.samples_per_pixel,

@@ -681,12 +681,12 @@ void StereoRenderer::RunInArena(const std::function<void()>& work) const { impl_
 
 RenderedView StereoRenderer::RenderView(const geometry::Rigid3d& world_from_cam) const {
   RenderedView view;
-  Render({world_from_cam}, true, &view);
+  Render({{{world_from_cam}, true, &view}});
   return view;
 }
 
 void StereoRenderer::RenderView(const geometry::Rigid3d& world_from_cam, RenderedView* view) const {
-  Render({world_from_cam}, true, view);
+  Render({{{world_from_cam}, true, view}});
 }
 
 StereoRenderer::StereoViews StereoRenderer::RenderStereo(const geometry::Rigid3d& world_from_left_cam) const {
@@ -697,39 +697,51 @@ StereoRenderer::StereoViews StereoRenderer::RenderStereo(const geometry::Rigid3d
 
 void StereoRenderer::RenderStereo(const geometry::Rigid3d& world_from_left_cam, StereoViews* views) const {
   const geometry::Rigid3d world_from_right_cam = world_from_left_cam * rig_.RightFromLeft().Inverse();
-  Render({world_from_left_cam}, true, &views->left);
-  Render({world_from_right_cam}, false, &views->right);
+  Render({{{world_from_left_cam}, true, &views->left}, {{world_from_right_cam}, false, &views->right}});
 }
 
 RenderedView StereoRenderer::RenderViewBlurred(const std::vector<geometry::Rigid3d>& world_from_cam_samples) const {
   LB_CHECK(!world_from_cam_samples.empty(), "motion blur needs at least one pose");
   RenderedView view;
-  Render(world_from_cam_samples, true, &view);
+  Render({{world_from_cam_samples, true, &view}});
   return view;
 }
 
-void StereoRenderer::Render(const std::vector<geometry::Rigid3d>& world_from_cam_samples, bool with_depth,
-                            RenderedView* out) const {
+namespace {
+
+// One view of a Render() call, set up for its tiles.
+struct ViewSetup {
+  std::vector<CameraRays> cameras;  // one per pose sample (motion blur)
+  bool with_depth = true;
+  RenderedView* view = nullptr;
+};
+
+}  // namespace
+
+void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
   const geometry::PinholeCamera& camera = rig_.camera;
   const int width = camera.width_px;
   const int height = camera.height_px;
-  std::vector<CameraRays> cameras;
-  cameras.reserve(world_from_cam_samples.size());
-  for (const geometry::Rigid3d& pose : world_from_cam_samples) cameras.emplace_back(camera, pose);
-
-  RenderedView& view = *out;
-  view.radiance.create(height, width, CV_32FC3);  // a no-op when the buffer fits already
-  if (with_depth) {
-    view.depth_m.create(height, width, CV_32FC1);
-  } else {
-    view.depth_m.release();
+  std::vector<ViewSetup> setups(jobs.size());
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    const ViewJob& job = jobs[k];
+    LB_CHECK(!job.world_from_cam_samples.empty() && job.out != nullptr, "a view to render needs a pose and an output");
+    ViewSetup& setup = setups[k];
+    for (const geometry::Rigid3d& pose : job.world_from_cam_samples) setup.cameras.emplace_back(camera, pose);
+    setup.with_depth = job.with_depth;
+    setup.view = job.out;
+    setup.view->radiance.create(height, width, CV_32FC3);  // a no-op when the buffer fits already
+    if (job.with_depth) {
+      setup.view->depth_m.create(height, width, CV_32FC1);
+    } else {
+      setup.view->depth_m.release();
+    }
   }
 
   const int side = static_cast<int>(std::lround(std::sqrt(options_.samples_per_pixel)));
   // Depth must be the pixel-centre ray; an odd grid has a sample there, an even one does not.
   const bool centre_is_a_sample = side % 2 == 1;
   const float footprint_per_depth = static_cast<float>(1.0 / (camera.fx_px * side));
-  const float inv_count = 1.0f / static_cast<float>(cameras.size() * side * side);
   float offsets[4];
   for (int s = 0; s < side; ++s) offsets[s] = (static_cast<float>(s) + 0.5f) / static_cast<float>(side) - 0.5f;
 
@@ -738,7 +750,11 @@ void StereoRenderer::Render(const std::vector<geometry::Rigid3d>& world_from_cam
   const int tiles_y = (height + tile - 1) / tile;
   const Shader& shader = impl_->shader;
 
-  auto render_tile = [&](int tile_index) {
+  auto render_tile = [&](const ViewSetup& setup, int tile_index) {
+    const std::vector<CameraRays>& cameras = setup.cameras;
+    const bool with_depth = setup.with_depth;
+    RenderedView& view = *setup.view;
+    const float inv_count = 1.0f / static_cast<float>(cameras.size() * side * side);
     const int tx0 = (tile_index % tiles_x) * tile;
     const int ty0 = (tile_index / tiles_x) * tile;
     const int x_end = std::min(tx0 + tile, width);
@@ -785,11 +801,17 @@ void StereoRenderer::Render(const std::vector<geometry::Rigid3d>& world_from_cam
     }
   };
 
+  // One pass over the tiles for all views (a stereo pair: one parallel loop instead of two), each
+  // tile in every view before the next. Measured on the office at 640x480 against a pass per view
+  // and against prefetching the next packet's texels: no difference beyond the noise (the shading
+  // is bound by arithmetic, not by cache misses).
   impl_->arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tiles_x * tiles_y, 1),
         [&](const tbb::blocked_range<int>& range) {
-          for (int t = range.begin(); t != range.end(); ++t) render_tile(t);
+          for (int t = range.begin(); t != range.end(); ++t) {
+            for (const ViewSetup& setup : setups) render_tile(setup, t);
+          }
         },
         tbb::simple_partitioner());
   });

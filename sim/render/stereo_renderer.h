@@ -60,7 +60,15 @@ class StereoRenderer {
 
  private:
   struct Impl;
-  void Render(const std::vector<geometry::Rigid3d>& world_from_cam_samples, bool with_depth, RenderedView* view) const;
+  // One view to render: the radiance averaged over the pose samples (one pose unless motion
+  // blur), depth from the first sample's pixel-centre rays when with_depth.
+  struct ViewJob {
+    std::vector<geometry::Rigid3d> world_from_cam_samples;
+    bool with_depth = true;
+    RenderedView* out = nullptr;
+  };
+  // All jobs in one pass over the tiles, each tile in every job before the next tile.
+  void Render(const std::vector<ViewJob>& jobs) const;
 
   geometry::StereoRig rig_;
   RenderOptions options_;

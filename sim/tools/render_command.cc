@@ -78,7 +78,7 @@ void RunRenderCommand(const RenderCommandArgs& args) {
   const SensorModel sensor(options.sensor);
   ProgressLine progress("render", num_frames);
   int rendered = 0, kept = 0;
-  RenderedView left, right;
+  StereoRenderer::StereoViews views;
   for (int i = 0; i < num_frames; ++i) {
     if (writer.HasFrame(i)) {
       ++kept;
@@ -91,14 +91,13 @@ void RunRenderCommand(const RenderCommandArgs& args) {
     for (const auto& world_from_left : poses) right_poses.push_back(world_from_left * right_from_left.Inverse());
     if (poses.size() == 1) {
       // Reuses the buffers across frames: fresh images every frame cost a quarter of the render in page faults.
-      renderer.RenderView(poses.front(), &left);
-      renderer.RenderView(right_poses.front(), &right);
+      renderer.RenderStereo(poses.front(), &views);
     } else {
-      left = renderer.RenderViewBlurred(poses);
-      right = renderer.RenderViewBlurred(right_poses);
+      views.left = renderer.RenderViewBlurred(poses);
+      views.right = renderer.RenderViewBlurred(right_poses);
     }
-    writer.WriteFrame(i, sensor.Apply(left.radiance, options.seed, i, 0), sensor.Apply(right.radiance, options.seed, i, 1),
-                      left.depth_m);
+    writer.WriteFrame(i, sensor.Apply(views.left.radiance, options.seed, i, 0),
+                      sensor.Apply(views.right.radiance, options.seed, i, 1), views.left.depth_m);
     ++rendered;
     progress.Update(i + 1);
     if (args.stop_after_frames && rendered >= *args.stop_after_frames && i + 1 < num_frames) {
