@@ -37,22 +37,23 @@ def fail(message):
 
 def read_queries(path):
     """Rows of gt_queries.csv as dicts of ints/floats; exits 2 on a missing or malformed file."""
+    # The first six columns; later ones (the easiest partner and its view change) are not read.
     expected = ["frame", "best_match_frame", "best_overlap", "partners", "detected", "accepted"]
     try:
         with open(path, newline="") as f:
             reader = csv.reader(f)
             header = next(reader, None)
-            if header != expected:
-                fail("%s: line 1: expected the header %s" % (path, ",".join(expected)))
+            if header is None or header[:len(expected)] != expected:
+                fail("%s: line 1: expected a header starting %s" % (path, ",".join(expected)))
             rows = []
             for n, fields in enumerate(reader, start=2):
                 try:
-                    if len(fields) != len(expected):
+                    if len(fields) != len(header):
                         raise ValueError
                     rows.append({"frame": int(fields[0]), "best_match_frame": int(fields[1]),
                                  "best_overlap": float(fields[2]), "accepted": int(fields[5]) == 1})
                 except ValueError:
-                    fail("%s: line %d: expected 6 numeric fields" % (path, n))
+                    fail("%s: line %d: expected %d fields, the first 6 numeric" % (path, n, len(header)))
     except OSError as e:
         fail("%s: cannot read (%s); run loopbench-eval loops first" % (path, e.strerror))
     if not rows:

@@ -19,6 +19,12 @@ void LoopGroundTruthOptions::Check() const {
     throw InputError("loops.min_time_s", "", std::to_string(min_time_s) + "; expected >= 0 s");
   }
   if (frame_step < 1) throw InputError("loops.frame_step", "", std::to_string(frame_step) + "; expected an integer >= 1");
+  if (!(view_near_distance_m > 0) || !std::isfinite(view_near_distance_m)) {
+    throw InputError("loops.view_near_distance_m", "", std::to_string(view_near_distance_m) + "; expected > 0 m");
+  }
+  if (!(view_near_angle_deg > 0 && view_near_angle_deg <= 180)) {
+    throw InputError("loops.view_near_angle_deg", "", std::to_string(view_near_angle_deg) + "; expected in (0, 180] deg");
+  }
   overlap.Check();
   oracle.Check();
 }

@@ -18,6 +18,14 @@ struct LoopGroundTruthOptions {
   // The overlap matrix is computed on frames 0, k, 2k, ... only (k = frame_step) to bound time
   // and memory (all frames' depth maps are held) on long datasets; 1 = every frame, exact.
   int frame_step = 1;
+  // Recall by view change (gt_queries.csv, metrics.json "loops_by_view_change"): a query frame's
+  // easiest partner is the ground-truth partner of least max(camera distance / near_distance_m,
+  // rotation angle / near_angle_deg); the frame is "near" when that is <= 1, "moderate" when
+  // <= 2, else "far". Not part of the loop definition: it says how hard a revisit is to
+  // recognise, so that a recall can be read against the view changes of its dataset (a
+  // reversed lap sees its walls from across the room: overlap >= 0.3 at 2-3 m and 30-60 deg).
+  double view_near_distance_m = 1.0;
+  double view_near_angle_deg = 20.0;
   OverlapOptions overlap;            // the sample grid (32 x 24)
   OracleOptions oracle;              // depth test tolerances
   void Check() const;                // InputError naming the field (loops.<name>)

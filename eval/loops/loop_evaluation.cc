@@ -56,7 +56,7 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
     }
   }
   result.detectors = ComputeLoopMetrics(result.candidates, result.gt_query_frames, recall_frames);
-  result.gt_queries = GroundTruthQueries(result.gt, track, options, result.candidates);
+  result.gt_queries = GroundTruthQueries(result.gt, track, dataset.groundtruth(), options, result.candidates);
   return result;
 }
 

@@ -139,6 +139,13 @@ int main(int argc, char** argv) {
       std::printf("loops (all accepted): precision %s, recall %s over %d ground-truth query frames, %d detections\n",
                   all["precision"].dump().c_str(), all["recall"].dump().c_str(), all["gt_query_frames"].get<int>(),
                   all["detections"].get<int>());
+      const auto& by_view = metrics["loops_by_view_change"];
+      std::printf("recall by view change of the easiest partner (near: within %g m and %g deg; moderate: twice that):",
+                  options.view_near_distance_m, options.view_near_angle_deg);
+      for (const char* name : {"near", "moderate", "far"}) {
+        std::printf(" %s %d/%d", name, by_view[name]["accepted_frames"].get<int>(), by_view[name]["gt_query_frames"].get<int>());
+      }
+      std::printf("\n");
     }
     if (matching_cmd->parsed()) {
       const MatchingOptions options = MatchingOptionsFromConfig(config, source);

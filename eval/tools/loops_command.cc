@@ -18,6 +18,8 @@ LoopGroundTruthOptions LoopsOptionsFromConfig(const nlohmann::json& config, cons
   fields.Read("min_path_distance_m", &options.min_path_distance_m);
   fields.Read("min_time_s", &options.min_time_s);
   fields.Read("frame_step", &options.frame_step);
+  fields.Read("view_near_distance_m", &options.view_near_distance_m);
+  fields.Read("view_near_angle_deg", &options.view_near_angle_deg);
   fields.Read("grid_cols", &options.overlap.grid_cols);
   fields.Read("grid_rows", &options.overlap.grid_rows);
   fields.Read("depth_tolerance_rel", &options.oracle.depth_tolerance_rel);
@@ -33,6 +35,8 @@ nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& o) {
             {"min_path_distance_m", o.min_path_distance_m},
             {"min_time_s", o.min_time_s},
             {"frame_step", o.frame_step},
+            {"view_near_distance_m", o.view_near_distance_m},
+            {"view_near_angle_deg", o.view_near_angle_deg},
             {"grid_cols", o.overlap.grid_cols},
             {"grid_rows", o.overlap.grid_rows},
             {"depth_tolerance_rel", o.oracle.depth_tolerance_rel},
@@ -87,6 +91,7 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
     plot_list.push_back("plots/gt_overlap.png");
     json["plots"] = plot_list;
   }
+  json["loops_by_view_change"] = RecallByViewChangeJson(RecallByViewChange(evaluation.gt_queries), options);
   json["loops_ground_truth"] = LoopsOptionsToJson(options)["loops"];
   json["loops_ground_truth"]["sampled_frames"] = evaluation.gt.frames.size();
   json["loops_ground_truth"]["gt_query_frames"] = evaluation.gt_query_frames.size();

@@ -122,6 +122,17 @@ void LoopsSection(std::ostringstream& md, const nlohmann::json& metrics) {
        << d["true_positives"].dump() << " | " << d["gt_query_frames"].dump() << " |\n";
   }
   md << "\n";
+  if (metrics.contains("loops_by_view_change")) {
+    const nlohmann::json& by_view = metrics["loops_by_view_change"];
+    md << "Query frames with a correct accepted loop, by the view change to their easiest ground-truth partner "
+          "(near: within "
+       << Number(by_view["near_distance_m"], "%g") << " m and " << Number(by_view["near_angle_deg"], "%g")
+       << " deg; moderate: within twice that; far: beyond):";
+    for (const char* name : {"near", "moderate", "far"}) {
+      md << " " << name << " " << by_view[name]["accepted_frames"].dump() << " / " << by_view[name]["gt_query_frames"].dump();
+    }
+    md << ".\n\n";
+  }
   if (metrics.contains("plots")) {
     for (const auto& plot : metrics["plots"]) md << "![" << plot.get<std::string>() << "](" << plot.get<std::string>() << ")\n";
   }
@@ -184,6 +195,7 @@ nlohmann::json RunRun(const RunCommandArgs& args, const RunOptions& options) {
     nlohmann::json loop_json = RunLoops(dataset, loops, options.loops, args.out_dir, args.plots);
     metrics["loops"] = loop_json["loops"];
     metrics["loops_ground_truth"] = loop_json["loops_ground_truth"];
+    metrics["loops_by_view_change"] = loop_json["loops_by_view_change"];
     if (loop_json.contains("plots")) metrics["loops_plots"] = loop_json["plots"];
     nlohmann::json section = loop_json;
     LoopsSection(md, section);

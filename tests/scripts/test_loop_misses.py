@@ -56,7 +56,7 @@ class BadInputTest(unittest.TestCase):
             return r, sorted(os.listdir(tmp))
 
     def test_one_line_exit_2_and_no_output(self):
-        for text, expected in [(None, "cannot read"), ("frame,x\n", "line 1: expected the header"),
+        for text, expected in [(None, "cannot read"), ("frame,x\n", "line 1: expected a header starting"),
                                ("frame,best_match_frame,best_overlap,partners,detected,accepted\n5,2,0.4,1\n", "line 2"),
                                ("frame,best_match_frame,best_overlap,partners,detected,accepted\n", "no ground-truth")]:
             r, files = self.run_script(text)

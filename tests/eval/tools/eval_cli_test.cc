@@ -1,9 +1,11 @@
 // Runs the built loopbench-eval (and loopbench-sim for the end-to-end check when it is built).
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "eval/loops/loops_file.h"
@@ -166,18 +168,28 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   const std::string& correct_row = first_correct == '1' ? rows[1] : rows[2];
   EXPECT_GE(overlap_of(correct_row), 0.3);
   // Every ground-truth query frame with its best partner; the one found is marked.
+  std::map<std::string, int> view_classes;  // ground-truth query frames per view change class
   std::istringstream queries_csv(Slurp(out / "gt_queries.csv"));
   std::vector<std::string> queries;
   for (std::string line; std::getline(queries_csv, line);) queries.push_back(line);
   ASSERT_EQ(queries.size(), 27u);  // header + the 26 ground-truth query frames
-  EXPECT_EQ(queries[0], "frame,best_match_frame,best_overlap,partners,detected,accepted");
+  EXPECT_EQ(queries[0],
+            "frame,best_match_frame,best_overlap,partners,detected,accepted,easiest_match_frame,easiest_distance_m,"
+            "easiest_angle_deg,view_change");
   const std::string correct_query = correct_row.substr(0, correct_row.find(','));
   int found = 0;
   for (size_t k = 1; k < queries.size(); ++k) {
     std::vector<std::string> fields;
     std::stringstream row(queries[k]);
     for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
-    ASSERT_EQ(fields.size(), 6u) << queries[k];
+    ASSERT_EQ(fields.size(), 10u) << queries[k];
+    // The easiest partner is a partner too: earlier, at a finite distance and angle.
+    EXPECT_LT(std::stoi(fields[6]), std::stoi(fields[0])) << queries[k];
+    EXPECT_GE(std::stod(fields[7]), 0) << queries[k];
+    EXPECT_GE(std::stod(fields[8]), 0) << queries[k];
+    EXPECT_LE(std::stod(fields[8]), 180) << queries[k];
+    EXPECT_TRUE(fields[9] == "near" || fields[9] == "moderate" || fields[9] == "far") << queries[k];
+    ++view_classes[fields[9]];
     EXPECT_GE(std::stod(fields[2]), 0.3) << queries[k];  // its best partner is a loop
     EXPECT_GE(std::stoi(fields[3]), 1) << queries[k];
     EXPECT_LT(std::stoi(fields[1]), std::stoi(fields[0])) << queries[k];
@@ -189,6 +201,15 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
     }
   }
   EXPECT_EQ(found, 1);
+  // metrics.json splits the same frames by view change; the accepted one is counted once.
+  int by_view_frames = 0, by_view_accepted = 0;
+  for (const char* name : {"near", "moderate", "far"}) {
+    EXPECT_EQ(m["loops_by_view_change"][name]["gt_query_frames"].get<int>(), view_classes[name]) << name;
+    by_view_frames += m["loops_by_view_change"][name]["gt_query_frames"].get<int>();
+    by_view_accepted += m["loops_by_view_change"][name]["accepted_frames"].get<int>();
+  }
+  EXPECT_EQ(by_view_frames, 26);
+  EXPECT_EQ(by_view_accepted, 1);
   const std::string report = Slurp(out / "report.md");
   for (const char* link : {"plots/trajectory_se3_trajectory_xy.png", "plots/trajectory_lap_errors.png", "plots/pr_vote.png",
                            "plots/gt_overlap.png"}) {
