@@ -8,7 +8,7 @@ loopbench_library(NAME loopbench_slam_features ALIAS loopbench::slam_features DI
 loopbench_library(NAME loopbench_slam_odometry ALIAS loopbench::slam_odometry DIR ${CMAKE_CURRENT_SOURCE_DIR}/odometry
                   DEPS loopbench::slam_features opencv_calib3d Ceres::ceres)
 loopbench_library(NAME loopbench_slam_loop ALIAS loopbench::slam_loop DIR ${CMAKE_CURRENT_SOURCE_DIR}/loop
-                  DEPS loopbench::slam_odometry opencv_features2d opencv_calib3d)
+                  DEPS loopbench::slam_odometry opencv_features2d opencv_calib3d TBB::tbb)
 # The descriptor's gradient rows vectorise only when the compiler may evaluate both sides of a
 # select and inline sqrt without errno. Neither flag changes a computed value (no reassociation,
 # no contraction): the descriptors keep their bits, as the Table I outputs show.

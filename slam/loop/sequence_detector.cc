@@ -6,22 +6,18 @@
 #include <map>
 #include <set>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/loop/frame_cache.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/tfidf.h"
 
 namespace loopbench::loop {
 namespace {
 constexpr const char* kPath = "loop.appearance";
-
-// The value of `frame` in `cache`, made by `make(frame)` the first time it is asked for.
-template <typename Value, typename Make>
-const Value& CachedForFrame(std::map<int, Value>& cache, int frame, const Make& make) {
-  auto it = cache.find(frame);
-  if (it == cache.end()) it = cache.emplace(frame, make(frame)).first;
-  return it->second;
-}
 
 // The candidate of matrix cell (i, j) of sequence s: frames, sequence, p-value and score.
 AppearanceCandidate SequenceCandidate(const SequenceDetectorResult& result, size_t s, int i, int j) {
@@ -44,6 +40,7 @@ void SequenceDetectorOptions::Check() const {
   if (idf != "vocabulary" && idf != "sequence") fail("idf", "expected \"vocabulary\" or \"sequence\"");
   if (diagonal_band < 0) fail("diagonal_band", "expected an integer >= 0");
   if (verify_step < 1) fail("verify_step", "expected an integer >= 1");
+  if (threads < 0) fail("threads", "expected an integer >= 0 (0 = all cores)");
   if (min_verified_pairs < 1) fail("min_verified_pairs", "expected an integer >= 1");
   if (!(min_verified_fraction >= 0 && min_verified_fraction <= 1)) fail("min_verified_fraction", "expected a fraction in [0, 1]");
   if (!(look_alike_ratio >= 0 && look_alike_ratio <= 1)) fail("look_alike_ratio", "expected a ratio in [0, 1]");
@@ -94,6 +91,7 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("extend_max_gap", &o.extend_max_gap);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
+  fields.Read("threads", &o.threads);
   fields.Read("detector_name", &o.detector_name);
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
   o.common_mode = ReadCommonModeOptions(fields.Child("common_mode"), path + ".common_mode", source);
@@ -127,6 +125,7 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"extend_max_gap", o.extend_max_gap},
           {"near_revisit_s", o.near_revisit_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
+          {"threads", o.threads},
           {"detector_name", o.detector_name},
           {"features", ToJson(o.features)},
           {"common_mode", ToJson(o.common_mode)},
@@ -292,52 +291,61 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
   const size_t num_sequences = result.sequences.size();
   LB_CHECK(accepted_sequence.size() == num_sequences && result.p_values.size() == num_sequences, "one flag per sequence");
   const int rows = static_cast<int>(result.frames.size());
-  std::vector<AppearanceCandidate> extensions;
+  // One chain per accepted sequence and direction; the chains are independent (each reads the
+  // detector's candidates and verifies its own pairs), so they run in parallel, each into its
+  // own list, and the lists are appended in sequence and direction order.
+  std::vector<std::pair<size_t, int>> chains;
   for (size_t s = 0; s < num_sequences && options.extend_pairs > 0; ++s) {
+    if (result.sequences[s].pairs.empty() || !accepted_sequence[s]) continue;
+    for (const int direction : {-1, 1}) chains.emplace_back(s, direction);
+  }
+  std::vector<std::vector<AppearanceCandidate>> chain_pairs(chains.size());
+  tbb::parallel_for(std::size_t{0}, chains.size(), [&](std::size_t chain) {
+    const auto [s, direction] = chains[chain];
+    std::vector<AppearanceCandidate>& extensions = chain_pairs[chain];
     const Sequence& sequence = result.sequences[s];
-    if (sequence.pairs.empty() || !accepted_sequence[s]) continue;
     std::set<int> rows_used;
     for (const auto& pair : sequence.pairs) rows_used.insert(pair.first);
     const int column_step = sequence.reversed ? -1 : 1;
-    for (const int direction : {-1, 1}) {
-      auto [i, j] = direction < 0 ? sequence.pairs.front() : sequence.pairs.back();
-      // The pair the extension continues from: the end pair (for a corner pose's agreement).
-      const AppearanceCandidate* previous = nullptr;
-      for (const AppearanceCandidate& c : result.candidates) {
-        if (c.sequence == static_cast<int>(s) && c.query_frame == result.frames[static_cast<size_t>(i)] &&
-            c.match_frame == result.frames[static_cast<size_t>(j)]) {
-          previous = &c;
-        }
-      }
-      if (previous == nullptr || !previous->accepted) continue;
-      AppearanceCandidate last = *previous;
-      int last_step = -1;  // the step of `last` (the end pair: before the first step, k = 0)
-      int failures = 0;    // consecutive pairs that did not verify
-      for (int k = 0; k < options.extend_pairs; ++k) {
-        i += direction;
-        // At the matrix's edge the path runs on along the query images only.
-        if (j + direction * column_step >= 0 && j + direction * column_step < rows) j += direction * column_step;
-        if (i < 0 || i >= rows || i - j < options.sequence.min_separation || rows_used.contains(i)) break;
-        AppearanceCandidate c = SequenceCandidate(result, s, i, j);
-        c.significant = true;  // its sequence was accepted
-        c.extension = true;
-        verify(c);
-        if (c.verified && c.corner_pose && !PosesAgree(c, last, k - last_step, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
-          c.verified = c.confirms = false;
-          c.message = kLoneCornerPose;
-        }
-        c.accepted = c.verified;
-        extensions.push_back(c);
-        if (!c.verified) {
-          if (++failures > options.extend_max_gap) break;
-          continue;
-        }
-        failures = 0;
-        last = c;
-        last_step = k;
+    auto [i, j] = direction < 0 ? sequence.pairs.front() : sequence.pairs.back();
+    // The pair the extension continues from: the end pair (for a corner pose's agreement).
+    const AppearanceCandidate* previous = nullptr;
+    for (const AppearanceCandidate& c : result.candidates) {
+      if (c.sequence == static_cast<int>(s) && c.query_frame == result.frames[static_cast<size_t>(i)] &&
+          c.match_frame == result.frames[static_cast<size_t>(j)]) {
+        previous = &c;
       }
     }
-  }
+    if (previous == nullptr || !previous->accepted) return;
+    AppearanceCandidate last = *previous;
+    int last_step = -1;  // the step of `last` (the end pair: before the first step, k = 0)
+    int failures = 0;    // consecutive pairs that did not verify
+    for (int k = 0; k < options.extend_pairs; ++k) {
+      i += direction;
+      // At the matrix's edge the path runs on along the query images only.
+      if (j + direction * column_step >= 0 && j + direction * column_step < rows) j += direction * column_step;
+      if (i < 0 || i >= rows || i - j < options.sequence.min_separation || rows_used.contains(i)) break;
+      AppearanceCandidate c = SequenceCandidate(result, s, i, j);
+      c.significant = true;  // its sequence was accepted
+      c.extension = true;
+      verify(c);
+      if (c.verified && c.corner_pose && !PosesAgree(c, last, k - last_step, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
+        c.verified = c.confirms = false;
+        c.message = kLoneCornerPose;
+      }
+      c.accepted = c.verified;
+      extensions.push_back(c);
+      if (!c.verified) {
+        if (++failures > options.extend_max_gap) break;
+        continue;
+      }
+      failures = 0;
+      last = c;
+      last_step = k;
+    }
+  });
+  std::vector<AppearanceCandidate> extensions;
+  for (const auto& pairs : chain_pairs) extensions.insert(extensions.end(), pairs.begin(), pairs.end());
   result.candidates.insert(result.candidates.end(), extensions.begin(), extensions.end());
 }
 
@@ -347,8 +355,13 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   if (frames.empty()) {
     for (int f = 0; f < dataset.num_frames(); f += options.frame_step) frames.push_back(f);
   }
-  std::vector<std::vector<int>> words;
-  for (int f : frames) words.push_back(vocabulary.Quantize(ExtractSift(dataset.Left(f), options.features).descriptors));
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  std::vector<std::vector<int>> words(frames.size());
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, frames.size(), [&](std::size_t k) {
+      words[k] = vocabulary.Quantize(ExtractSift(dataset.Left(frames[k]), options.features).descriptors);
+    });
+  });
   const std::vector<double> idf = options.idf == "vocabulary"
                                       ? vocabulary.IdfWeights()
                                       : IdfWeights(DocumentCounts(words, vocabulary.num_words()), words.size());
@@ -357,18 +370,14 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   SequenceDetectorResult result = DetectSequences(vectors, frames, vocabulary.num_words(), options);
   // Geometry of the accepted pairs; stereo features and grid depth computed once per frame, with
   // the geometry's stereo matcher for both.
-  std::map<int, StereoFeatures> features;
-  auto features_of = [&](int frame) -> const StereoFeatures& {
-    return CachedForFrame(features, frame, [&](int f) {
-      return ExtractStereoFeatures(dataset.Left(f), dataset.Right(f), dataset.info().rig, options.geometry);
-    });
-  };
-  std::map<int, GridDepth> grid_depths;
-  auto grid_depth_of = [&](int frame) -> const GridDepth& {
-    return CachedForFrame(grid_depths, frame, [&](int f) {
-      return EstimateGridDepth(dataset.Left(f), dataset.Right(f), dataset.info().rig, features::StereoMatchOptions{}, options.view_overlap);
-    });
-  };
+  FrameCache<StereoFeatures> features([&](int f) {
+    return ExtractStereoFeatures(dataset.Left(f), dataset.Right(f), dataset.info().rig, options.geometry);
+  });
+  auto features_of = [&](int frame) -> const StereoFeatures& { return features.Get(frame); };
+  FrameCache<GridDepth> grid_depths([&](int f) {
+    return EstimateGridDepth(dataset.Left(f), dataset.Right(f), dataset.info().rig, features::StereoMatchOptions{}, options.view_overlap);
+  });
+  auto grid_depth_of = [&](int frame) -> const GridDepth& { return grid_depths.Get(frame); };
   LoopGeometryOptions pair_geometry = options.geometry;
   pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
   pair_geometry.min_aligned_inliers = std::min(options.geometry.min_aligned_inliers, options.confirmed_min_aligned_inliers);
@@ -430,23 +439,32 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   for (int round = 0;; ++round) {
     // The geometry of every significant sequence not verified yet (every verify_step-th pair).
     bool verified_new = false;
+    std::vector<std::vector<AppearanceCandidate*>> tried(num_sequences);
+    std::vector<AppearanceCandidate*> round_pairs;
     for (size_t s = 0; s < num_sequences; ++s) {
       if (geometry_run[s] || !options.significance.Accepts(result.p_values[s])) continue;
       geometry_run[s] = verified_new = true;
       int index = 0;
-      std::vector<AppearanceCandidate*> tried;
       for (AppearanceCandidate& c : result.candidates) {
         if (c.sequence != static_cast<int>(s)) continue;
         if (index++ % options.verify_step != 0) {
           c.accepted = false;
           continue;
         }
-        verify(c);
-        tried.push_back(&c);
+        tried[s].push_back(&c);
+        round_pairs.push_back(&c);
       }
-      CheckStereoOnlyNeighbours(tried, options);
-      CheckCornerPoseNeighbours(tried, options);
-      evidence[s] = CountEvidence(tried);
+    }
+    // Each pair's geometry reads only its two frames and writes only its own candidate, so all
+    // of the round's pairs run at once; what combines them follows in sequence order.
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, round_pairs.size(), [&](std::size_t k) { verify(*round_pairs[k]); });
+    });
+    for (size_t s = 0; s < num_sequences; ++s) {
+      if (tried[s].empty()) continue;
+      CheckStereoOnlyNeighbours(tried[s], options);
+      CheckCornerPoseNeighbours(tried[s], options);
+      evidence[s] = CountEvidence(tried[s]);
     }
     if (!verified_new || !options.significance.enabled || round >= options.significance.step_down_rounds) break;
     // Step down: the null of the sequences still waiting is the matrix without the loops already
@@ -493,7 +511,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   }
   std::vector<bool> accepted_sequence(num_sequences);
   for (size_t s = 0; s < num_sequences; ++s) accepted_sequence[s] = confirmed(s) && !result.look_alike[s];
-  ExtendAcceptedSequences(accepted_sequence, verify, options, &result);
+  arena.execute([&] { ExtendAcceptedSequences(accepted_sequence, verify, options, &result); });
   return result;
 }
 

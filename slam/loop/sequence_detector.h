@@ -134,6 +134,10 @@ struct SequenceDetectorOptions {
   // false; 16 or 40 pairs find no more. 0 = off.
   int extend_pairs = 8;
   int extend_max_gap = 1;
+  // Worker threads for the per-frame features and the pairs' geometry (0 = all cores). Every
+  // frame's and pair's result goes to its own slot and the steps that combine them run in
+  // order, so the outputs are the same bits at any thread count.
+  int threads = 0;
 
   void Check() const;
 };
@@ -222,7 +226,8 @@ void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, cons
 // accepted_sequence[s] set (and its end pair accepted), one matrix row at a time, new candidates
 // (extension = true) through `verify` (the detector's geometry and tests: it sets verified,
 // confirms, corner_pose, message and the pose), appended to result->candidates, accepted when
-// verified.
+// verified. The chains of different sequences and directions run in parallel (in the calling
+// task arena), so `verify` must be safe to call from several threads at once.
 void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
                              const std::function<void(AppearanceCandidate&)>& verify, const SequenceDetectorOptions& options,
                              SequenceDetectorResult* result);

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <mutex>
+
 #include "slam/io/error.h"
 
 namespace loopbench::loop {
@@ -138,9 +141,19 @@ TEST(SequenceExtension, RunsOnPastBothEndsWhileTheGeometryVerifies) {
     }
     return result;
   };
+  // The chains (sequence and direction) run in parallel: `tried` collects the calls under a
+  // lock and is compared sorted; the appended candidates keep chain order.
   std::vector<std::pair<int, int>> tried;
-  auto verify = [&tried](AppearanceCandidate& c) {
-    tried.emplace_back(c.query_frame, c.match_frame);
+  std::mutex tried_mutex;
+  auto sorted = [](std::vector<std::pair<int, int>> pairs) {
+    std::sort(pairs.begin(), pairs.end());
+    return pairs;
+  };
+  auto verify = [&](AppearanceCandidate& c) {
+    {
+      const std::lock_guard<std::mutex> lock(tried_mutex);
+      tried.emplace_back(c.query_frame, c.match_frame);
+    }
     c.verified = c.query_frame != 80;  // row 16 fails
     c.message = c.verified ? "ok" : "3-D alignment: too few inliers (3)";
     c.query_from_match = geometry::Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-0.1 * c.query_frame / 5.0, 0, 0));
@@ -151,11 +164,12 @@ TEST(SequenceExtension, RunsOnPastBothEndsWhileTheGeometryVerifies) {
   SequenceDetectorResult result = make_result();
   ExtendAcceptedSequences({true, false}, verify, options, &result);
   const std::vector<std::pair<int, int>> expected = {{55, 0}, {50, 0}, {75, 15}, {80, 20}, {85, 25}, {90, 30}, {95, 35}};
-  EXPECT_EQ(tried, expected);
+  EXPECT_EQ(sorted(tried), sorted(expected));
   ASSERT_EQ(result.candidates.size(), 5u + expected.size());
   int accepted = 0;
   for (size_t k = 5; k < result.candidates.size(); ++k) {
     const AppearanceCandidate& c = result.candidates[k];
+    EXPECT_EQ(std::make_pair(c.query_frame, c.match_frame), expected[k - 5]);  // backward chain, then forward
     EXPECT_TRUE(c.extension);
     EXPECT_EQ(c.sequence, 0);
     EXPECT_EQ(c.accepted, c.query_frame != 80);
@@ -167,7 +181,7 @@ TEST(SequenceExtension, RunsOnPastBothEndsWhileTheGeometryVerifies) {
   options.extend_max_gap = 0;
   result = make_result();
   ExtendAcceptedSequences({true, false}, verify, options, &result);
-  EXPECT_EQ(tried, (std::vector<std::pair<int, int>>{{55, 0}, {50, 0}, {75, 15}, {80, 20}}));
+  EXPECT_EQ(sorted(tried), sorted({{55, 0}, {50, 0}, {75, 15}, {80, 20}}));
 
   tried.clear();
   options.extend_pairs = 0;

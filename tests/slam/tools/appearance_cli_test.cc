@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <sstream>
 
 #include "slam/io/dataset.h"
@@ -54,6 +56,11 @@ void WriteRevisitDataset(const fs::path& folder, int half) {
   info.rig = rig;
   info.num_frames = 2 * half;
   writer.Finish(info, truth);
+}
+
+std::string Slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
@@ -152,6 +159,34 @@ TEST_F(AppearanceCli, MatricesFlagWritesBothMatricesAsCsv) {
   std::getline(raw, header);
   std::getline(raw, first);
   EXPECT_EQ(first.rfind("0,1,", 0), 0u) << first;
+}
+
+// The per-frame features and the pairs' geometry run on several threads (loop.appearance.threads);
+// every output file is the same bytes at 1 and 2 threads. Significance and the neighbour test are
+// off (see RunWithPass) so that the geometry runs on the revisit's pairs.
+TEST_F(AppearanceCli, OutputsAreTheSameBytesAtOneAndTwoThreads) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  std::map<int, std::string> candidates, loops;
+  for (const int threads : {1, 2}) {
+    const fs::path out = Dir() / ("appearance_threads_" + std::to_string(threads));
+    const CommandResult run = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + Vocab().string() + " --out " +
+                                          out.string() + " --frame-step 1 --set loop.appearance.sequence.min_separation=3"
+                                          " --set loop.appearance.significance.enabled=false"
+                                          " --set loop.appearance.common_mode.min_sign_coherence=0"
+                                          " --set loop.appearance.near_revisit_s=0 --set loop.appearance.threads=" +
+                                          std::to_string(threads),
+                                      Dir());
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    candidates[threads] = Slurp(out / "appearance_candidates.json");
+    loops[threads] = Slurp(out / "loops.json");
+  }
+  // The geometry ran: some pairs were verified.
+  int verified = 0;
+  const nlohmann::json parsed = nlohmann::json::parse(candidates[1]);
+  for (const auto& c : parsed.at("candidates")) verified += c.at("verified").get<bool>() ? 1 : 0;
+  EXPECT_GT(verified, 0);
+  EXPECT_EQ(candidates[1], candidates[2]);
+  EXPECT_EQ(loops[1], loops[2]);
 }
 
 TEST_F(AppearanceCli, MissingVocabularyIsOneLineExit2) {
