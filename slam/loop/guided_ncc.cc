@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <immintrin.h>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -36,11 +38,42 @@ double PeakOffset(double a, double b, double c) {
   return std::clamp(0.5 * (a - c) / denominator, -0.5, 0.5);
 }
 
+// The cross term of NccSearch at positions ox .. ox + 3 of row oy: sum over v, then u, of
+// centred[v w + u] * pixels[(oy + v) stride + ox + lane + u], in that order per lane and with a
+// separate multiply and add (as the scalar loop compiles without FMA), so every lane holds the
+// bits the scalar loop gives.
+__attribute__((target("avx2"))) void CrossFourAvx2(const double* centred, int w, const double* pixels, int stride,
+                                                   double* out) {
+  __m256d cross = _mm256_setzero_pd();
+  for (int v = 0; v < w; ++v) {
+    const double* t = centred + static_cast<size_t>(v) * w;
+    const double* row = pixels + static_cast<size_t>(v) * stride;
+    for (int u = 0; u < w; ++u) {
+      cross = _mm256_add_pd(cross, _mm256_mul_pd(_mm256_set1_pd(t[u]), _mm256_loadu_pd(row + u)));
+    }
+  }
+  _mm256_storeu_pd(out, cross);
+}
+
+double CrossOne(const double* centred, int w, const double* pixels, int stride) {
+  double cross = 0;
+  for (int v = 0; v < w; ++v) {
+    const double* t = centred + static_cast<size_t>(v) * w;
+    const double* row = pixels + static_cast<size_t>(v) * stride;
+    for (int u = 0; u < w; ++u) cross += t[u] * row[u];
+  }
+  return cross;
+}
+
 // NCC (zero-mean, normalised: TM_CCOEFF_NORMED's measure) of `templ` (side w) at every position
 // of `region` (8-bit, side w + 2 r) into scores ((2 r + 1)^2, row-major). Written out rather than
 // cv::matchTemplate so that the scores are the same whatever OpenCV's threads and build do.
+// Each window's pixel sum and sum of squares are integers, taken from integral images (exact,
+// so the same doubles as adding the pixels one by one); the cross term runs four positions at
+// once where the CPU has AVX2, with each position's sum in the scalar order.
 void NccSearch(const std::vector<double>& templ, int w, const cv::Mat& region, int r, std::vector<double>* scores) {
-  const int n = w * w, side = 2 * r + 1;
+  const int n = w * w, side = 2 * r + 1, region_side = w + 2 * r;
+  LB_CHECK(region.type() == CV_8UC1 && region.rows == region_side && region.cols == region_side, "search region of side w + 2 r");
   double t_sum = 0, t_sq = 0;
   for (const double v : templ) {
     t_sum += v;
@@ -52,20 +85,45 @@ void NccSearch(const std::vector<double>& templ, int w, const cv::Mat& region, i
   const double t_mean = t_sum / n, t_norm = std::sqrt(t_var);
   std::vector<double> centred(templ.size());
   for (size_t k = 0; k < templ.size(); ++k) centred[k] = (templ[k] - t_mean) / t_norm;
+
+  // The region as doubles (exact) and the integral images of its pixels and their squares.
+  const int stride = region_side + 4;  // room for the last 4-lane load of a row
+  std::vector<double> pixels(static_cast<size_t>(region_side * stride), 0.0);
+  const int integral_side = region_side + 1;
+  std::vector<std::int64_t> integral(static_cast<size_t>(integral_side * integral_side), 0),
+      integral_sq(integral.size(), 0);
+  for (int y = 0; y < region_side; ++y) {
+    const uchar* row = region.ptr<uchar>(y);
+    std::int64_t line = 0, line_sq = 0;
+    for (int x = 0; x < region_side; ++x) {
+      pixels[static_cast<size_t>(y * stride + x)] = row[x];
+      line += row[x];
+      line_sq += static_cast<std::int64_t>(row[x]) * row[x];
+      const size_t at = static_cast<size_t>((y + 1) * integral_side + x + 1);
+      integral[at] = integral[at - static_cast<size_t>(integral_side)] + line;
+      integral_sq[at] = integral_sq[at - static_cast<size_t>(integral_side)] + line_sq;
+    }
+  }
+  auto window = [&](const std::vector<std::int64_t>& table, int ox, int oy) {
+    const auto at = [&](int x, int y) { return table[static_cast<size_t>(y * integral_side + x)]; };
+    return static_cast<double>(at(ox + w, oy + w) - at(ox, oy + w) - at(ox + w, oy) + at(ox, oy));
+  };
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  double cross[4];
   for (int oy = 0; oy < side; ++oy) {
-    for (int ox = 0; ox < side; ++ox) {
-      double cross = 0, sum = 0, sq = 0;
-      for (int v = 0; v < w; ++v) {
-        const uchar* row = region.ptr<uchar>(oy + v) + ox;
-        const double* t = centred.data() + static_cast<size_t>(v) * w;
-        for (int u = 0; u < w; ++u) {
-          cross += t[u] * row[u];
-          sum += row[u];
-          sq += static_cast<double>(row[u]) * row[u];  // exact: the float image held the same values
-        }
+    for (int ox = 0; ox < side;) {
+      const double* origin = pixels.data() + static_cast<size_t>(oy * stride + ox);
+      const int lanes = avx2 && ox + 4 <= side ? 4 : 1;
+      if (lanes == 4) {
+        CrossFourAvx2(centred.data(), w, origin, stride, cross);
+      } else {
+        cross[0] = CrossOne(centred.data(), w, origin, stride);
       }
-      const double var = sq - sum * sum / n;
-      if (var > 1e-9) (*scores)[static_cast<size_t>(oy * side + ox)] = cross / std::sqrt(var);
+      for (int k = 0; k < lanes; ++k, ++ox) {
+        const double sum = window(integral, ox, oy), sq = window(integral_sq, ox, oy);
+        const double var = sq - sum * sum / n;
+        if (var > 1e-9) (*scores)[static_cast<size_t>(oy * side + ox)] = cross[k] / std::sqrt(var);
+      }
     }
   }
 }
