@@ -14,7 +14,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <optional>
+#include <utility>
 #include <opencv2/core/version.hpp>
 
 #include "slam/io/dataset.h"
@@ -107,10 +109,15 @@ int Run(const RunArgs& args) {
     std::string frames_csv =
         "frame,timestamp_s,keyframe,tracking_lost,tracked,inliers,spread,landmarks,refined,loop_keyframe,"
         "loop_inliers,loop_accepted,closed,relocalized,frontend_ms\n";
+    // The next frame's images are decoded on another thread while this one is processed (PNG
+    // decoding was 5 % of a run); a read error surfaces when that frame's turn comes, as before.
+    auto read_frame = [&dataset](int index) { return std::make_pair(dataset.Left(index), dataset.Right(index)); };
+    std::future<std::pair<cv::Mat, cv::Mat>> next_frame;
+    if (num_frames > 0) next_frame = std::async(std::launch::async, read_frame, 0);
     for (int i = 0; i < num_frames; ++i) {
       const auto read_start = std::chrono::steady_clock::now();
-      const cv::Mat left = dataset.Left(i);
-      const cv::Mat right = dataset.Right(i);
+      const auto [left, right] = next_frame.get();  // the time waited for the images is read_s
+      if (i + 1 < num_frames) next_frame = std::async(std::launch::async, read_frame, i + 1);
       read_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
       const std::int64_t stamp_ns =
           has_groundtruth ? dataset.groundtruth()[static_cast<size_t>(i)].timestamp_ns

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "slam/features/harris.h"
@@ -154,6 +155,19 @@ TEST(SlamCli, BadInputIsOneLineAndExitTwo) {
   result = RunSlam("run " + data.string() + " --out " + (scratch.path() / "r2").string(), scratch.path());
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1) << result.err;
+  // A truncated PNG (the images are read a frame ahead, on another thread: the error still names
+  // the file, on one line, and the run is marked failed).
+  fs::copy_file(data / "right" / "000000.png", data / "right" / "000001.png", fs::copy_options::overwrite_existing);
+  {
+    std::ifstream in(data / "left" / "000002.png", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(data / "left" / "000002.png", std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+  }
+  result = RunSlam("run " + data.string() + " --out " + (scratch.path() / "r4").string(), scratch.path());
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_NE(result.err.find("000002.png"), std::string::npos) << result.err;
+  EXPECT_EQ(std::count(result.err.begin(), result.err.end(), '\n'), 1) << result.err;
+  EXPECT_EQ(io::ReadJsonFile(scratch.path() / "r4" / "run.json")["status"], "failed");
   // No dataset.json.
   fs::remove(data / "dataset.json");
   result = RunSlam("run " + data.string() + " --out " + (scratch.path() / "r3").string(), scratch.path());
