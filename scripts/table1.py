@@ -4,7 +4,7 @@ keyframe/revisit pairs of rendered office, corridor and lobby datasets, scored a
 depth-based ground-truth correspondence of DESIGN.md, plus accuracy and correct-match count
 against view change (PNG).
 
-  scripts/table1.py --build build --work /tmp/table1 [--pairs 20] [--set loop.corner.theta_deg=8]
+  scripts/table1.py --build build --work /tmp/table1 [--pairs 20] [--set loop.corner.theta_deg=8] [--matcher-seeds 0,1,2,3]
   scripts/table1.py --build build --work /tmp/table1 --methods corner --metrics-out RUN/metrics.json \
       --out RUN --no-plot --set loop.corner.theta_deg=10      (one sweep point, see sweeps/corner_theta_ncc.json)
 
@@ -280,6 +280,26 @@ def run_match(tools, method, image_a, image_b, out_csv, overrides, repeat):
     return data.reshape(-1, 4), ms
 
 
+def seed_spread(per_seed, sift_correct):
+    """The corner matcher's Table I totals per matcher seed, and their range: per_seed maps a seed
+    to (correct, matches) per pair at 2 px, sift_correct is SIFT's correct count per pair (the same
+    pairs, in the same order). The triples are drawn at random, so which pairs a run matches
+    depends on the seed; one seed's totals alone overstate what the matcher settles."""
+    rows = []
+    for seed in sorted(per_seed):
+        pairs = per_seed[seed]
+        if len(pairs) != len(sift_correct):
+            raise ValueError("seed %d: %d pairs, SIFT has %d" % (seed, len(pairs), len(sift_correct)))
+        correct = sum(c for c, _ in pairs)
+        matches = sum(n for _, n in pairs)
+        rows.append({"seed": seed, "correct_2px": correct, "matches": matches,
+                     "accuracy_2px": correct / matches if matches else 0.0,
+                     "pairs_beating_sift": sum(1 for (c, _), s in zip(pairs, sift_correct) if c > s)})
+    spread = {k: [min(r[k] for r in rows), max(r[k] for r in rows)]
+              for k in ("correct_2px", "accuracy_2px", "pairs_beating_sift")} if rows else {}
+    return rows, spread
+
+
 def score(ds, i, j, matches):
     if len(matches) == 0:
         return np.zeros(0)
@@ -363,6 +383,8 @@ def main():
     parser.add_argument("--metrics-out", help="write a flat metrics JSON (sweep point): accuracy_2px, correct_2px, ...")
     parser.add_argument("--no-plot", action="store_true", help="skip the view-change plot (and its extra pairs)")
     parser.add_argument("--no-bench", action="store_true", help="skip the one-process timing of corner vs SIFT")
+    parser.add_argument("--matcher-seeds", default="",
+                        help="comma-separated loop.corner.seed values: the corner matcher's totals per seed and their range")
     args = parser.parse_args()
     # String-level, so WORK given as DATA/office/.. (the sweep) stays DATA even when office is a symlink.
     args.work = os.path.normpath(args.work)
@@ -423,6 +445,30 @@ def main():
             summary["bench_one_process"] = bench
             print("one process (match-bench, median of %d): corner %.2f ms, sift %.2f ms per pair; ratio %.3f"
                   % (args.repeat, bench["corner_ms"], bench["sift_ms"], bench["ratio"]))
+    seeds = [int(x) for x in args.matcher_seeds.split(",") if x.strip()]
+    if seeds and "corner" in methods and "sift" in methods:
+        sift_correct = [int((results[(sc, r["i"], r["j"])]["sift"]["errors"] <= 2).sum()) for sc, _, r in table_rows]
+        per_seed = {}
+        for seed in seeds:
+            pairs = []
+            for scene, ds, r in table_rows:
+                csv = os.path.join(out_dir, "%s_%06d_%06d_corner_seed%d.csv" % (scene, r["i"], r["j"], seed))
+                matches, _ = run_match(args.build, "corner", ds.left(r["i"]), ds.left(r["j"]), csv,
+                                       list(args.overrides) + ["loop.corner.seed=%d" % seed], 1)
+                e = score(ds, r["i"], r["j"], matches)
+                pairs.append((int((e <= 2).sum()), len(e)))
+            per_seed[seed] = pairs
+        rows, spread = seed_spread(per_seed, sift_correct)
+        print("\ncorner matcher by seed (loop.corner.seed), eps 2 px:")
+        for row in rows:
+            print("  seed %-4d %5d correct of %5d (%.2f%%), more than SIFT on %d / %d pairs"
+                  % (row["seed"], row["correct_2px"], row["matches"], 100 * row["accuracy_2px"], row["pairs_beating_sift"],
+                     len(table_rows)))
+        print("  range: %d-%d correct, %.2f-%.2f%%, %d-%d pairs" % (
+            spread["correct_2px"][0], spread["correct_2px"][1], 100 * spread["accuracy_2px"][0],
+            100 * spread["accuracy_2px"][1], spread["pairs_beating_sift"][0], spread["pairs_beating_sift"][1]))
+        summary["corner_by_seed"] = rows
+        summary["corner_seed_range"] = spread
     with open(os.path.join(out_dir, "table1.json"), "w") as f:
         json.dump(summary, f, indent=1)
 

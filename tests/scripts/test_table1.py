@@ -91,6 +91,24 @@ class Table1OracleTest(unittest.TestCase):
         truth = table1.project_truth(ds, 0, 1, u)
         np.testing.assert_allclose(truth[inside], expected[inside], atol=1e-6)
 
+class SeedSpreadTest(unittest.TestCase):
+    def test_totals_per_seed_and_range(self):
+        sift = [5, 0, 10]
+        per_seed = {1: [(6, 6), (0, 0), (12, 13)], 0: [(4, 4), (3, 3), (20, 20)]}
+        rows, spread = table1.seed_spread(per_seed, sift)
+        self.assertEqual([r["seed"] for r in rows], [0, 1])
+        self.assertEqual(rows[0]["correct_2px"], 27)
+        self.assertEqual(rows[0]["pairs_beating_sift"], 2)  # 4 < 5, 3 > 0, 20 > 10
+        self.assertEqual(rows[1]["pairs_beating_sift"], 2)  # 6 > 5, 0 = 0 is not more, 12 > 10
+        self.assertAlmostEqual(rows[1]["accuracy_2px"], 18 / 19)
+        self.assertEqual(spread["correct_2px"], [18, 27])
+        self.assertEqual(spread["pairs_beating_sift"], [2, 2])
+        self.assertAlmostEqual(spread["accuracy_2px"][0], 18 / 19)
+
+    def test_a_seed_with_other_pairs_is_an_error(self):
+        with self.assertRaises(ValueError):
+            table1.seed_spread({0: [(1, 1)]}, [1, 2])
+
 
 if __name__ == "__main__":
     unittest.main()
