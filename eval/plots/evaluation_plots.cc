@@ -84,6 +84,23 @@ void PlotMatches(const cv::Mat& image_a, const cv::Mat& image_b, const std::vect
   io::WritePngAtomic(png, canvas);
 }
 
+void PlotRecallByViewChange(const std::vector<std::string>& names, const std::vector<int>& accepted,
+                            const std::vector<int>& frames, const std::string& title, const std::filesystem::path& png) {
+  LB_CHECK(names.size() == accepted.size() && names.size() == frames.size(), "one count per class");
+  const double n = static_cast<double>(std::max<std::size_t>(1, names.size()));
+  Chart chart({0.4, n + 0.6}, {0, 1.2}, {.width_px = 800, .height_px = 500, .title = title,
+                                         .x_label = "view change of the easiest ground-truth partner (class)",
+                                         .y_label = "query frames with a correct accepted loop"});
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const double x = static_cast<double>(k + 1);
+    const double fraction = frames[k] > 0 ? static_cast<double>(accepted[k]) / frames[k] : 0.0;
+    for (double dx = -0.3; dx <= 0.3; dx += 0.01) chart.Line(x + dx, 0, x + dx, fraction, cv::Scalar(180, 90, 20), 2);
+    chart.Label(x, fraction, std::to_string(accepted[k]) + " / " + std::to_string(frames[k]), -8);
+    chart.Label(x, fraction, names[k], -28);
+  }
+  io::WritePngAtomic(png, chart.image());
+}
+
 void PlotLapErrors(const std::vector<double>& errors_m, const std::string& title, const std::filesystem::path& png) {
   std::vector<double> values = errors_m;
   values.push_back(0.0);

@@ -24,6 +24,11 @@ void PlotMatches(const cv::Mat& image_a, const cv::Mat& image_b, const std::vect
                  const std::vector<Eigen::Vector2d>& pixels_b, const std::vector<bool>& correct,
                  const std::string& title, const std::filesystem::path& png);
 
+// One bar per view change class (names[k]): the fraction accepted[k] / frames[k], labelled with
+// both counts (loops_by_view_change).
+void PlotRecallByViewChange(const std::vector<std::string>& names, const std::vector<int>& accepted,
+                            const std::vector<int>& frames, const std::string& title, const std::filesystem::path& png);
+
 // One bar per lap: the end-point error in metres.
 void PlotLapErrors(const std::vector<double>& errors_m, const std::string& title, const std::filesystem::path& png);
 

@@ -143,6 +143,10 @@ void Chart::Dot(double x, double y, const cv::Scalar& bgr, int radius) {
   cv::circle(roi, ToPixel(x, y) - cv::Point(frame_.x, frame_.y), radius, bgr, cv::FILLED, cv::LINE_AA);
 }
 
+void Chart::Label(double x, double y, const std::string& text, int dy_px) {
+  Text(image_, text, ToPixel(x, y) + cv::Point(0, dy_px), 0.5, 0, 1);
+}
+
 void Chart::Legend(const std::vector<std::pair<std::string, cv::Scalar>>& entries) {
   int y = frame_.y + 18;
   for (const auto& [name, colour] : entries) {

@@ -35,6 +35,8 @@ class Chart {
   void Line(double x0, double y0, double x1, double y1, const cv::Scalar& bgr, int thickness = 1);
   void Polyline(const std::vector<Eigen::Vector2d>& points, const cv::Scalar& bgr, int thickness = 1);
   void Dot(double x, double y, const cv::Scalar& bgr, int radius = 3);
+  // `text` centred horizontally on data point (x, y), its bottom dy_px pixels below it.
+  void Label(double x, double y, const std::string& text, int dy_px = 0);
   // Legend entries in the top-right corner of the frame.
   void Legend(const std::vector<std::pair<std::string, cv::Scalar>>& entries);
   // A vertical colour bar right of the frame labelled from `min` to `max` (`unit` below it).

@@ -86,12 +86,31 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
     PlotPrecisionRecall(recall, precision, d.detector, d.recall_at_100_precision.value_or(0.0), PlotsDir(out_dir) / name);
     plot_list.push_back("plots/" + name);
   }
+  const std::vector<ViewChangeRecall> by_view = RecallByViewChange(evaluation.gt_queries);
   if (plots) {
     PlotOverlapMatrix(evaluation.gt.overlap, PlotsDir(out_dir) / "gt_overlap.png");
     plot_list.push_back("plots/gt_overlap.png");
+    std::vector<std::string> names;
+    std::vector<int> accepted, frames;
+    const double d = options.view_near_distance_m, a = options.view_near_angle_deg;
+    for (const ViewChangeRecall& r : by_view) {
+      char name[96];
+      if (r.view_change == ViewChange::kFar) {
+        std::snprintf(name, sizeof(name), "far (beyond %g m or %g deg)", 2 * d, 2 * a);
+      } else {
+        const double k = r.view_change == ViewChange::kNear ? 1 : 2;
+        std::snprintf(name, sizeof(name), "%s (<= %g m, %g deg)", ViewChangeName(r.view_change), k * d, k * a);
+      }
+      names.push_back(name);
+      accepted.push_back(r.accepted_frames);
+      frames.push_back(r.gt_query_frames);
+    }
+    PlotRecallByViewChange(names, accepted, frames, "recall by view change (all detectors, accepted loops)",
+                           PlotsDir(out_dir) / "recall_by_view_change.png");
+    plot_list.push_back("plots/recall_by_view_change.png");
     json["plots"] = plot_list;
   }
-  json["loops_by_view_change"] = RecallByViewChangeJson(RecallByViewChange(evaluation.gt_queries), options);
+  json["loops_by_view_change"] = RecallByViewChangeJson(by_view, options);
   json["loops_ground_truth"] = LoopsOptionsToJson(options)["loops"];
   json["loops_ground_truth"]["sampled_frames"] = evaluation.gt.frames.size();
   json["loops_ground_truth"]["gt_query_frames"] = evaluation.gt_query_frames.size();

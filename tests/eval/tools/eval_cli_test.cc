@@ -212,7 +212,7 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   EXPECT_EQ(by_view_accepted, 1);
   const std::string report = Slurp(out / "report.md");
   for (const char* link : {"plots/trajectory_se3_trajectory_xy.png", "plots/trajectory_lap_errors.png", "plots/pr_vote.png",
-                           "plots/gt_overlap.png"}) {
+                           "plots/gt_overlap.png", "plots/recall_by_view_change.png"}) {
     EXPECT_NE(report.find(link), std::string::npos) << link;
     EXPECT_TRUE(std::filesystem::exists(out / link)) << link;
   }
