@@ -1,6 +1,7 @@
 #include "sim/tools/render_command.h"
 
 #include <cstdio>
+#include <future>
 #include <iostream>
 
 #include "sim/render/stereo_renderer.h"
@@ -78,34 +79,52 @@ void RunRenderCommand(const RenderCommandArgs& args) {
   const SensorModel sensor(options.sensor);
   ProgressLine progress("render", num_frames);
   int rendered = 0, kept = 0;
-  StereoRenderer::StereoViews views;
+  // A pipeline of two: while frame i is rendered (on all cores), frame i - 1 goes through the
+  // sensor model and is encoded and written on another thread. Writing was about half of a
+  // frame's time at 640x480 (PNG and EXR compression). Two view buffers alternate, so the
+  // writer reads one while the renderer fills the other; frames are written in order, one at a
+  // time, and a write error surfaces at the next frame or before dataset.json, never after it.
+  StereoRenderer::StereoViews views[2];
+  std::future<void> writing;
+  int written_up_to = -1;  // the last frame whose write has been joined
+  auto join_write = [&] {
+    if (!writing.valid()) return;
+    writing.get();  // rethrows the writer's error
+    progress.Update(written_up_to + 1);
+  };
   for (int i = 0; i < num_frames; ++i) {
     if (writer.HasFrame(i)) {
       ++kept;
-      progress.Update(i + 1);
+      if (!writing.valid()) progress.Update(i + 1);
       continue;
     }
     const auto poses = ExposurePoses(trajectory, i, options.sensor);
     const auto right_from_left = rig.RightFromLeft();
     std::vector<geometry::Rigid3d> right_poses;
     for (const auto& world_from_left : poses) right_poses.push_back(world_from_left * right_from_left.Inverse());
+    StereoRenderer::StereoViews& frame_views = views[rendered % 2];
     if (poses.size() == 1) {
       // Reuses the buffers across frames: fresh images every frame cost a quarter of the render in page faults.
-      renderer.RenderStereo(poses.front(), &views);
+      renderer.RenderStereo(poses.front(), &frame_views);
     } else {
-      views.left = renderer.RenderViewBlurred(poses);
-      views.right = renderer.RenderViewBlurred(right_poses);
+      frame_views.left = renderer.RenderViewBlurred(poses);
+      frame_views.right = renderer.RenderViewBlurred(right_poses);
     }
-    writer.WriteFrame(i, sensor.Apply(views.left.radiance, options.seed, i, 0),
-                      sensor.Apply(views.right.radiance, options.seed, i, 1), views.left.depth_m);
+    join_write();
+    writing = std::async(std::launch::async, [&writer, &sensor, &options, &frame_views, i] {
+      writer.WriteFrame(i, sensor.Apply(frame_views.left.radiance, options.seed, i, 0),
+                        sensor.Apply(frame_views.right.radiance, options.seed, i, 1), frame_views.left.depth_m);
+    });
+    written_up_to = i;
     ++rendered;
-    progress.Update(i + 1);
     if (args.stop_after_frames && rendered >= *args.stop_after_frames && i + 1 < num_frames) {
+      join_write();
       std::printf("stopped after %d new frames as asked; %s is partial: continue with --resume\n", rendered,
                   args.out_folder.string().c_str());
       return;
     }
   }
+  join_write();
   const double elapsed_s = progress.ElapsedS();
 
   io::DatasetInfo info;
