@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <set>
 
 #include <tbb/parallel_for.h>
@@ -350,16 +351,27 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
 }
 
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
-                                             const SequenceDetectorOptions& options, std::vector<int> frames) {
+                                             const SequenceDetectorOptions& options, std::vector<int> frames,
+                                             const AppearanceProgress& progress) {
   options.Check();
   if (frames.empty()) {
     for (int f = 0; f < dataset.num_frames(); f += options.frame_step) frames.push_back(f);
   }
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  // Progress reports, one at a time from whichever worker finished an item.
+  std::mutex progress_mutex;
+  int words_done = 0, pairs_done = 0, pairs_total = 0;
+  auto report = [&](const char* stage, int* done, int total) {
+    if (!progress) return;
+    const std::lock_guard<std::mutex> lock(progress_mutex);
+    ++*done;
+    progress(stage, *done, std::max(total, *done));
+  };
   std::vector<std::vector<int>> words(frames.size());
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, frames.size(), [&](std::size_t k) {
       words[k] = vocabulary.Quantize(ExtractSift(dataset.Left(frames[k]), options.features).descriptors);
+      report("words", &words_done, static_cast<int>(frames.size()));
     });
   });
   const std::vector<double> idf = options.idf == "vocabulary"
@@ -430,6 +442,8 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.essential_inliers = g.essential_inliers;
     c.rms_m = g.rms_m;
     c.rotation_disagreement_deg = g.rotation_disagreement_deg;
+    // The extension's pairs come after the rounds' total: the total is at least what is done.
+    report("geometry", &pairs_done, pairs_total);
   };
   const size_t num_sequences = result.sequences.size();
   std::vector<bool> geometry_run(num_sequences, false);
@@ -457,6 +471,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     // Each pair's geometry reads only its two frames and writes only its own candidate, so all
     // of the round's pairs run at once; what combines them follows in sequence order.
+    pairs_total += static_cast<int>(round_pairs.size());
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, round_pairs.size(), [&](std::size_t k) { verify(*round_pairs[k]); });
     });

@@ -232,9 +232,16 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
                              const std::function<void(AppearanceCandidate&)>& verify, const SequenceDetectorOptions& options,
                              SequenceDetectorResult* result);
 
-// The whole detector on a dataset; `frames` empty = every frame_step-th frame.
+// Where a long run is: `stage` ("words" or "geometry"), items done and the total known so far
+// (the geometry's total grows as rounds and extensions add pairs). Called from worker threads,
+// one call at a time.
+using AppearanceProgress = std::function<void(const char* stage, int done, int total)>;
+
+// The whole detector on a dataset; `frames` empty = every frame_step-th frame. `progress`, when
+// set, is told of every frame's words and every pair's geometry.
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
-                                             const SequenceDetectorOptions& options, std::vector<int> frames = {});
+                                             const SequenceDetectorOptions& options, std::vector<int> frames = {},
+                                             const AppearanceProgress& progress = {});
 
 // Every candidate with its sequence, p-value and the geometry's verdict and counts (what loops.json,
 // whose schema eval fixes, has no room for): {"candidates": [...]}.
