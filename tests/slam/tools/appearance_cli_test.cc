@@ -177,6 +177,7 @@ TEST_F(AppearanceCli, OutputsAreTheSameBytesAtOneAndTwoThreads) {
                                           std::to_string(threads),
                                       Dir());
     ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_EQ(run.err.find('\r'), std::string::npos) << "no progress line into a pipe";
     candidates[threads] = Slurp(out / "appearance_candidates.json");
     loops[threads] = Slurp(out / "loops.json");
   }
