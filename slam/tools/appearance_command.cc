@@ -69,72 +69,80 @@ int Run(const AppearanceArgs& args) {
   const loop::Vocabulary vocabulary = loop::Vocabulary::Load(args.vocab);
   std::filesystem::create_directories(args.out);
   const std::filesystem::path out = args.out;
-  nlohmann::json effective = {{"loop", {{"appearance", loop::ToJson(options)}}}};
-  io::WriteJsonFileAtomic(out / "config.json", effective);
-  // A live line on a terminal (not in CI logs or pipes): the stage, items done, rate, time left.
-  const bool live = isatty(fileno(stderr)) && std::getenv("CI") == nullptr;
-  std::string last_stage;
-  auto stage_start = std::chrono::steady_clock::now(), last_print = stage_start;
-  auto show = [&](const char* stage, int done, int total) {
-    const auto now = std::chrono::steady_clock::now();
-    if (stage != last_stage) {
-      if (!last_stage.empty()) std::fprintf(stderr, "\n");
-      last_stage = stage;
-      stage_start = now;
-    } else if (done < total && now - last_print < std::chrono::milliseconds(200)) {
-      return;
+  // From here on the folder exists: a failure leaves run.json saying so (with the one-line
+  // message main prints), so that outputs of an earlier run there are not taken for this one's.
+  try {
+    nlohmann::json effective = {{"loop", {{"appearance", loop::ToJson(options)}}}};
+    io::WriteJsonFileAtomic(out / "config.json", effective);
+    // A live line on a terminal (not in CI logs or pipes): the stage, items done, rate, time left.
+    const bool live = isatty(fileno(stderr)) && std::getenv("CI") == nullptr;
+    std::string last_stage;
+    auto stage_start = std::chrono::steady_clock::now(), last_print = stage_start;
+    auto show = [&](const char* stage, int done, int total) {
+      const auto now = std::chrono::steady_clock::now();
+      if (stage != last_stage) {
+        if (!last_stage.empty()) std::fprintf(stderr, "\n");
+        last_stage = stage;
+        stage_start = now;
+      } else if (done < total && now - last_print < std::chrono::milliseconds(200)) {
+        return;
+      }
+      last_print = now;
+      const double elapsed_s = std::chrono::duration<double>(now - stage_start).count();
+      if (elapsed_s < 0.2) {  // too early for a rate
+        std::fprintf(stderr, "\rappearance: %s %d/%d   ", stage, done, total);
+        return;
+      }
+      const double rate = done / elapsed_s;
+      std::fprintf(stderr, "\rappearance: %s %d/%d  %.1f/s  %.0f s left   ", stage, done, total, rate, (total - done) / rate);
+    };
+    const loop::SequenceDetectorResult result =
+        loop::DetectAppearanceLoops(dataset, vocabulary, options, {}, live ? loop::AppearanceProgress(show) : nullptr);
+    if (live && !last_stage.empty()) std::fprintf(stderr, "\n");
+    loop::WriteSimilarityPng(result.similarity, out / "similarity.png");
+    loop::WriteSimilarityPng(result.cleaned, out / "similarity_clean.png");
+    if (args.matrices) {
+      WriteMatrixCsv(result.similarity, result.frames, out / "similarity.csv");
+      WriteMatrixCsv(result.cleaned, result.frames, out / "similarity_clean.csv");
     }
-    last_print = now;
-    const double elapsed_s = std::chrono::duration<double>(now - stage_start).count();
-    if (elapsed_s < 0.2) {  // too early for a rate
-      std::fprintf(stderr, "\rappearance: %s %d/%d   ", stage, done, total);
-      return;
+    io::WriteJsonFileAtomic(out / "appearance_candidates.json", loop::CandidateDiagnosticsJson(result));
+    io::WriteJsonFileAtomic(out / "loops.json", loop::LoopsJson(result, options.detector_name));
+    nlohmann::json sequences = nlohmann::json::array();
+    int accepted = 0;
+    for (size_t s = 0; s < result.sequences.size(); ++s) {
+      const auto& seq = result.sequences[s];
+      int verified = 0;
+      bool any_accepted = false;
+      for (const auto& c : result.candidates) {
+        if (c.sequence != static_cast<int>(s)) continue;
+        verified += c.verified;
+        any_accepted = any_accepted || c.accepted;
+      }
+      const bool look_alike = result.look_alike[s];
+      accepted += any_accepted;
+      sequences.push_back({{"eta", seq.eta},
+                           {"p_value", result.p_values[s]},
+                           {"look_alike", look_alike},
+                           {"reversed", seq.reversed},
+                           {"length", seq.pairs.size()},
+                           {"verified_pairs", verified},
+                           {"first", {result.frames[seq.pairs.front().first], result.frames[seq.pairs.front().second]}},
+                           {"last", {result.frames[seq.pairs.back().first], result.frames[seq.pairs.back().second]}}});
     }
-    const double rate = done / elapsed_s;
-    std::fprintf(stderr, "\rappearance: %s %d/%d  %.1f/s  %.0f s left   ", stage, done, total, rate, (total - done) / rate);
-  };
-  const loop::SequenceDetectorResult result =
-      loop::DetectAppearanceLoops(dataset, vocabulary, options, {}, live ? loop::AppearanceProgress(show) : nullptr);
-  if (live && !last_stage.empty()) std::fprintf(stderr, "\n");
-  loop::WriteSimilarityPng(result.similarity, out / "similarity.png");
-  loop::WriteSimilarityPng(result.cleaned, out / "similarity_clean.png");
-  if (args.matrices) {
-    WriteMatrixCsv(result.similarity, result.frames, out / "similarity.csv");
-    WriteMatrixCsv(result.cleaned, result.frames, out / "similarity_clean.csv");
+    nlohmann::json summary = {{"frames", result.frames.size()},
+                              {"common_mode_removed", result.common_mode.removed},
+                              {"null", {{"location", result.null.fit.location}, {"scale", result.null.fit.scale}, {"maxima", result.null.maxima.size()}}},
+                              {"sequences", sequences}};
+    io::WriteJsonFileAtomic(out / "sequences.json", summary);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    io::WriteJsonFileAtomic(out / "run.json", {{"status", "ok"}, {"seconds", seconds}, {"dataset", args.dataset}, {"vocab", args.vocab}});
+    std::printf("%zu frames, %d common-mode components removed, %zu sequences, %d accepted with geometry, %zu candidates (%.1f s)\n",
+                result.frames.size(), result.common_mode.removed, result.sequences.size(), accepted, result.candidates.size(), seconds);
+  } catch (const InputError& e) {
+    io::WriteJsonFileAtomic(out / "run.json",
+                            {{"status", "failed"}, {"message", e.what()}, {"dataset", args.dataset}, {"vocab", args.vocab}});
+    throw;
   }
-  io::WriteJsonFileAtomic(out / "appearance_candidates.json", loop::CandidateDiagnosticsJson(result));
-  io::WriteJsonFileAtomic(out / "loops.json", loop::LoopsJson(result, options.detector_name));
-  nlohmann::json sequences = nlohmann::json::array();
-  int accepted = 0;
-  for (size_t s = 0; s < result.sequences.size(); ++s) {
-    const auto& seq = result.sequences[s];
-    int verified = 0;
-    bool any_accepted = false;
-    for (const auto& c : result.candidates) {
-      if (c.sequence != static_cast<int>(s)) continue;
-      verified += c.verified;
-      any_accepted = any_accepted || c.accepted;
-    }
-    const bool look_alike = result.look_alike[s];
-    accepted += any_accepted;
-    sequences.push_back({{"eta", seq.eta},
-                         {"p_value", result.p_values[s]},
-                         {"look_alike", look_alike},
-                         {"reversed", seq.reversed},
-                         {"length", seq.pairs.size()},
-                         {"verified_pairs", verified},
-                         {"first", {result.frames[seq.pairs.front().first], result.frames[seq.pairs.front().second]}},
-                         {"last", {result.frames[seq.pairs.back().first], result.frames[seq.pairs.back().second]}}});
-  }
-  nlohmann::json summary = {{"frames", result.frames.size()},
-                            {"common_mode_removed", result.common_mode.removed},
-                            {"null", {{"location", result.null.fit.location}, {"scale", result.null.fit.scale}, {"maxima", result.null.maxima.size()}}},
-                            {"sequences", sequences}};
-  io::WriteJsonFileAtomic(out / "sequences.json", summary);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  io::WriteJsonFileAtomic(out / "run.json", {{"status", "ok"}, {"seconds", seconds}, {"dataset", args.dataset}, {"vocab", args.vocab}});
-  std::printf("%zu frames, %d common-mode components removed, %zu sequences, %d accepted with geometry, %zu candidates (%.1f s)\n",
-              result.frames.size(), result.common_mode.removed, result.sequences.size(), accepted, result.candidates.size(), seconds);
   return 0;
 }
 

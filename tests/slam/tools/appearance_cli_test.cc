@@ -215,6 +215,28 @@ TEST_F(AppearanceCli, TruncatedVocabularyIsOneLineExit2) {
   EXPECT_NE(r.err.find("truncated.vocab"), std::string::npos) << r.err;
 }
 
+// A truncated image (read on a worker thread): one line naming it, exit 2, and run.json in the
+// output folder says the run failed.
+TEST_F(AppearanceCli, TruncatedImageIsOneLineExit2AndAFailedRunJson) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.err;
+  const fs::path copy = Dir() / "revisit_truncated";
+  fs::copy(Dir() / "revisit", copy, fs::copy_options::recursive);
+  const fs::path image = copy / "left" / "000004.png";
+  const std::string bytes = testing::ReadTextFile(image);
+  std::ofstream(image, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+  const fs::path out = Dir() / "o_truncated";
+  const CommandResult r = RunSlam("appearance " + copy.string() + " --vocab " + Vocab().string() + " --out " + out.string() +
+                                      " --frame-step 1",
+                                  Dir());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("000004.png"), std::string::npos) << r.err;
+  const nlohmann::json run = io::ReadJsonFile(out / "run.json");
+  EXPECT_EQ(run.at("status"), "failed");
+  EXPECT_NE(run.at("message").get<std::string>().find("000004.png"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "loops.json"));
+}
+
 TEST_F(AppearanceCli, UnknownOptionKeyIsOneLineExit2) {
   ASSERT_EQ(train_.exit_code, 0) << train_.err;
   const CommandResult r = RunSlam("appearance " + (Dir() / "revisit").string() + " --vocab " + Vocab().string() + " --out " +
