@@ -61,7 +61,9 @@ std::vector<GroundTruthQuery> GroundTruthQueries(const GroundTruthLoops& gt, con
         q.easiest_angle_deg = angle_deg;
       }
     }
-    q.view_change = easiest <= 1 ? ViewChange::kNear : easiest <= 2 ? ViewChange::kModerate : ViewChange::kFar;
+    q.view_change = easiest <= 1                           ? ViewChange::kNear
+                    : easiest <= kModerateViewChangeFactor ? ViewChange::kModerate
+                                                           : ViewChange::kFar;
     const auto it = found.find(q.frame);
     if (it != found.end()) {
       q.detected = it->second.first;

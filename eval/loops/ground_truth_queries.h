@@ -15,6 +15,8 @@ namespace loopbench::eval {
 
 // How far a revisit's easiest partner is from the query's view (LoopGroundTruthOptions).
 enum class ViewChange { kNear, kModerate, kFar };
+// A moderate view change is within this multiple of the near bounds.
+inline constexpr double kModerateViewChangeFactor = 2.0;
 const char* ViewChangeName(ViewChange change);  // "near", "moderate", "far"
 
 struct GroundTruthQuery {

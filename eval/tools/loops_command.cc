@@ -96,9 +96,10 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
     for (const ViewChangeRecall& r : by_view) {
       char name[96];
       if (r.view_change == ViewChange::kFar) {
-        std::snprintf(name, sizeof(name), "far (beyond %g m or %g deg)", 2 * d, 2 * a);
+        std::snprintf(name, sizeof(name), "far (beyond %g m or %g deg)", kModerateViewChangeFactor * d,
+                      kModerateViewChangeFactor * a);
       } else {
-        const double k = r.view_change == ViewChange::kNear ? 1 : 2;
+        const double k = r.view_change == ViewChange::kNear ? 1 : kModerateViewChangeFactor;
         std::snprintf(name, sizeof(name), "%s (<= %g m, %g deg)", ViewChangeName(r.view_change), k * d, k * a);
       }
       names.push_back(name);

@@ -8,13 +8,13 @@
 #include "sim/scene/scene_loader.h"
 #include "sim/sensor/sensor_model.h"
 #include "sim/tools/motion_blur.h"
-#include "sim/tools/progress.h"
 #include "sim/tools/sim_options.h"
 #include "slam/io/version.h"
 #include "sim/trajectory/trajectory.h"
 #include "slam/io/dataset.h"
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/io/progress.h"
 #include "slam/io/sha256.h"
 
 namespace loopbench::sim {
@@ -77,7 +77,7 @@ void RunRenderCommand(const RenderCommandArgs& args) {
 
   const StereoRenderer renderer(scene, rig, options.render);
   const SensorModel sensor(options.sensor);
-  ProgressLine progress("render", num_frames);
+  io::ProgressLine progress("render", num_frames);
   int rendered = 0, kept = 0;
   // A pipeline of two: while frame i is rendered (on all cores), frame i - 1 goes through the
   // sensor model and is encoded and written on another thread. Writing was about half of a
@@ -99,14 +99,14 @@ void RunRenderCommand(const RenderCommandArgs& args) {
       continue;
     }
     const auto poses = ExposurePoses(trajectory, i, options.sensor);
-    const auto right_from_left = rig.RightFromLeft();
-    std::vector<geometry::Rigid3d> right_poses;
-    for (const auto& world_from_left : poses) right_poses.push_back(world_from_left * right_from_left.Inverse());
     StereoRenderer::StereoViews& frame_views = views[rendered % 2];
     if (poses.size() == 1) {
       // Reuses the buffers across frames: fresh images every frame cost a quarter of the render in page faults.
       renderer.RenderStereo(poses.front(), &frame_views);
     } else {
+      const geometry::Rigid3d left_from_right = rig.RightFromLeft().Inverse();
+      std::vector<geometry::Rigid3d> right_poses;
+      for (const auto& world_from_left : poses) right_poses.push_back(world_from_left * left_from_right);
       frame_views.left = renderer.RenderViewBlurred(poses);
       frame_views.right = renderer.RenderViewBlurred(right_poses);
     }

@@ -345,9 +345,7 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
       last_step = k;
     }
   });
-  std::vector<AppearanceCandidate> extensions;
-  for (const auto& pairs : chain_pairs) extensions.insert(extensions.end(), pairs.begin(), pairs.end());
-  result.candidates.insert(result.candidates.end(), extensions.begin(), extensions.end());
+  for (const auto& pairs : chain_pairs) result.candidates.insert(result.candidates.end(), pairs.begin(), pairs.end());
 }
 
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
@@ -385,16 +383,14 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   FrameCache<StereoFeatures> features([&](int f) {
     return ExtractStereoFeatures(dataset.Left(f), dataset.Right(f), dataset.info().rig, options.geometry);
   });
-  auto features_of = [&](int frame) -> const StereoFeatures& { return features.Get(frame); };
   FrameCache<GridDepth> grid_depths([&](int f) {
     return EstimateGridDepth(dataset.Left(f), dataset.Right(f), dataset.info().rig, features::StereoMatchOptions{}, options.view_overlap);
   });
-  auto grid_depth_of = [&](int frame) -> const GridDepth& { return grid_depths.Get(frame); };
   LoopGeometryOptions pair_geometry = options.geometry;
   pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
   pair_geometry.min_aligned_inliers = std::min(options.geometry.min_aligned_inliers, options.confirmed_min_aligned_inliers);
   auto verify = [&](AppearanceCandidate& c) {
-    const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features_of(c.match_frame), features_of(c.query_frame), pair_geometry);
+    const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features.Get(c.match_frame), features.Get(c.query_frame), pair_geometry);
     c.verified = g.success;
     c.query_from_match = g.query_from_match;
     c.inliers = g.aligned_inliers;
@@ -414,9 +410,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       corner_message = corner.message;
     }
     if (c.verified && options.min_view_overlap > 0) {
-      const GridDepth& query_grid = grid_depth_of(c.query_frame);
+      const GridDepth& query_grid = grid_depths.Get(c.query_frame);
       const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, dataset.info().rig.camera, c.query_from_match.Inverse(),
-                                                               options.view_overlap, &grid_depth_of(c.match_frame));
+                                                               options.view_overlap, &grid_depths.Get(c.match_frame));
       c.view_overlap = overlap.overlap;
       if (overlap.overlap < options.min_view_overlap) {
         c.verified = false;
@@ -454,7 +450,6 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     // The geometry of every significant sequence not verified yet (every verify_step-th pair).
     bool verified_new = false;
     std::vector<std::vector<AppearanceCandidate*>> tried(num_sequences);
-    std::vector<AppearanceCandidate*> round_pairs;
     for (size_t s = 0; s < num_sequences; ++s) {
       if (geometry_run[s] || !options.significance.Accepts(result.p_values[s])) continue;
       geometry_run[s] = verified_new = true;
@@ -466,9 +461,10 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
           continue;
         }
         tried[s].push_back(&c);
-        round_pairs.push_back(&c);
       }
     }
+    std::vector<AppearanceCandidate*> round_pairs;
+    for (const auto& pairs : tried) round_pairs.insert(round_pairs.end(), pairs.begin(), pairs.end());
     // Each pair's geometry reads only its two frames and writes only its own candidate, so all
     // of the round's pairs run at once; what combines them follows in sequence order.
     pairs_total += static_cast<int>(round_pairs.size());

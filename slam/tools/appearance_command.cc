@@ -3,13 +3,10 @@
 // DIR/loops.json (eval/README.md), DIR/sequences.json (sequences, p-values, the null fit),
 // DIR/appearance_candidates.json (each candidate with the loop geometry's verdict and counts),
 // DIR/config.json (effective options) and DIR/run.json.
-#include <unistd.h>
-
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +14,7 @@
 #include "slam/io/error.h"
 #include "slam/io/file_bytes.h"
 #include "slam/io/json_file.h"
+#include "slam/io/progress.h"
 #include "slam/loop/sequence_detector.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/vocabulary.h"
@@ -74,31 +72,20 @@ int Run(const AppearanceArgs& args) {
   try {
     nlohmann::json effective = {{"loop", {{"appearance", loop::ToJson(options)}}}};
     io::WriteJsonFileAtomic(out / "config.json", effective);
-    // A live line on a terminal (not in CI logs or pipes): the stage, items done, rate, time left.
-    const bool live = isatty(fileno(stderr)) && std::getenv("CI") == nullptr;
-    std::string last_stage;
-    auto stage_start = std::chrono::steady_clock::now(), last_print = stage_start;
+    // A live line per stage on a terminal (nothing in CI logs or pipes).
+    std::unique_ptr<io::ProgressLine> line;
+    std::string line_stage;
     auto show = [&](const char* stage, int done, int total) {
-      const auto now = std::chrono::steady_clock::now();
-      if (stage != last_stage) {
-        if (!last_stage.empty()) std::fprintf(stderr, "\n");
-        last_stage = stage;
-        stage_start = now;
-      } else if (done < total && now - last_print < std::chrono::milliseconds(200)) {
-        return;
+      if (line_stage != stage) {
+        line.reset();  // clears the previous stage's line
+        line = std::make_unique<io::ProgressLine>(std::string("appearance: ") + stage, total);
+        line_stage = stage;
       }
-      last_print = now;
-      const double elapsed_s = std::chrono::duration<double>(now - stage_start).count();
-      if (elapsed_s < 0.2) {  // too early for a rate
-        std::fprintf(stderr, "\rappearance: %s %d/%d   ", stage, done, total);
-        return;
-      }
-      const double rate = done / elapsed_s;
-      std::fprintf(stderr, "\rappearance: %s %d/%d  %.1f/s  %.0f s left   ", stage, done, total, rate, (total - done) / rate);
+      line->Update(done, total);
     };
-    const loop::SequenceDetectorResult result =
-        loop::DetectAppearanceLoops(dataset, vocabulary, options, {}, live ? loop::AppearanceProgress(show) : nullptr);
-    if (live && !last_stage.empty()) std::fprintf(stderr, "\n");
+    const loop::SequenceDetectorResult result = loop::DetectAppearanceLoops(
+        dataset, vocabulary, options, {}, io::ProgressLine::LiveOutputWanted() ? loop::AppearanceProgress(show) : nullptr);
+    line.reset();
     loop::WriteSimilarityPng(result.similarity, out / "similarity.png");
     loop::WriteSimilarityPng(result.cleaned, out / "similarity_clean.png");
     if (args.matrices) {

@@ -7,8 +7,6 @@
 // loop.appearance_enabled
 // (or --vocab FILE) also seed 001's appearance pass over the keyframes after the last frame,
 // its loops in loops.json (detector "sequence") and similarity.png / similarity_clean.png.
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +22,7 @@
 #include "slam/io/error.h"
 #include "slam/io/file_bytes.h"
 #include "slam/io/json_file.h"
+#include "slam/io/progress.h"
 #include "slam/io/trajectory_io.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/vocabulary.h"
@@ -44,7 +43,7 @@ struct RunArgs {
   std::vector<std::string> command_line;
 };
 
-bool ShowProgress(bool quiet) { return !quiet && isatty(fileno(stderr)) && std::getenv("CI") == nullptr; }
+bool ShowProgress(bool quiet) { return !quiet && io::ProgressLine::LiveOutputWanted(); }
 
 std::string CommandLine(const RunArgs& args) {
   std::string line = "loopbench-slam run " + args.dataset + " --out " + args.out;

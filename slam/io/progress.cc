@@ -1,11 +1,11 @@
-#include "sim/tools/progress.h"
+#include "slam/io/progress.h"
 
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 
-namespace loopbench::sim {
+namespace loopbench::io {
 
 bool ProgressLine::LiveOutputWanted() {
   const char* ci = std::getenv("CI");
@@ -28,6 +28,11 @@ double ProgressLine::RatePerS(int done) const {
   return elapsed_s > 0 ? done / elapsed_s : 0.0;
 }
 
+void ProgressLine::Update(int done, int total) {
+  total_ = total > done ? total : done;
+  Update(done);
+}
+
 void ProgressLine::Update(int done) {
   if (!live_) return;
   const auto now = std::chrono::steady_clock::now();
@@ -41,4 +46,4 @@ void ProgressLine::Update(int done) {
   printed_ = true;
 }
 
-}  // namespace loopbench::sim
+}  // namespace loopbench::io

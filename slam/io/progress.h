@@ -5,7 +5,7 @@
 #include <chrono>
 #include <string>
 
-namespace loopbench::sim {
+namespace loopbench::io {
 
 class ProgressLine {
  public:
@@ -13,6 +13,8 @@ class ProgressLine {
   ProgressLine(std::string what, int total);
   ~ProgressLine();
   void Update(int done);
+  // The same where the total grows as the work finds more of it (it stays at least `done`).
+  void Update(int done, int total);
   // Rate in items per second since construction.
   double RatePerS(int done) const;
   double ElapsedS() const;
@@ -27,4 +29,4 @@ class ProgressLine {
   std::chrono::steady_clock::time_point last_print_;
 };
 
-}  // namespace loopbench::sim
+}  // namespace loopbench::io
