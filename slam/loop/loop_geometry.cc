@@ -12,6 +12,7 @@
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/loop/guided_loop_matches.h"
 
 namespace loopbench::loop {
 namespace {
@@ -132,6 +133,10 @@ void LoopGeometryOptions::Check() const {
   if (min_aligned_inliers < 3) fail("min_aligned_inliers", "expected an integer >= 3");
   if (!(max_rms_m > 0)) fail("max_rms_m", "expected a distance > 0");
   if (!(max_rotation_disagreement_deg > 0)) fail("max_rotation_disagreement_deg", "expected an angle > 0");
+  if (!(guided_radius_px >= 0)) fail("guided_radius_px", "expected a distance >= 0 (0 = off)");
+  if (!(guided_ratio > 0 && guided_ratio <= 1)) fail("guided_ratio", "expected a ratio in (0, 1]");
+  if (!(guided_max_distance > 0)) fail("guided_max_distance", "expected a descriptor distance > 0");
+  if (guided_min_hypothesis_inliers < 5) fail("guided_min_hypothesis_inliers", "expected an integer >= 5");
   features.Check();
   stereo.Check();
 }
@@ -155,6 +160,10 @@ LoopGeometryOptions ReadLoopGeometryOptions(const nlohmann::json& object, const 
   fields.Read("min_aligned_inliers", &o.min_aligned_inliers);
   fields.Read("max_rms_m", &o.max_rms_m);
   fields.Read("max_rotation_disagreement_deg", &o.max_rotation_disagreement_deg);
+  fields.Read("guided_radius_px", &o.guided_radius_px);
+  fields.Read("guided_ratio", &o.guided_ratio);
+  fields.Read("guided_max_distance", &o.guided_max_distance);
+  fields.Read("guided_min_hypothesis_inliers", &o.guided_min_hypothesis_inliers);
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source, o.features);
   if (fields.Has("stereo")) o.stereo = features::ReadStereoMatchOptions(fields.Child("stereo"), source);
   fields.Finish();
@@ -178,6 +187,10 @@ nlohmann::json ToJson(const LoopGeometryOptions& o) {
           {"min_aligned_inliers", o.min_aligned_inliers},
           {"max_rms_m", o.max_rms_m},
           {"max_rotation_disagreement_deg", o.max_rotation_disagreement_deg},
+          {"guided_radius_px", o.guided_radius_px},
+          {"guided_ratio", o.guided_ratio},
+          {"guided_max_distance", o.guided_max_distance},
+          {"guided_min_hypothesis_inliers", o.guided_min_hypothesis_inliers},
           {"features", ToJson(o.features)},
           {"stereo", features::ToJson(o.stereo)}};
 }
@@ -354,23 +367,60 @@ LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, c
   return failed;
 }
 
-LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,
-                                        const StereoFeatures& query, const LoopGeometryOptions& options) {
+namespace {
+
+// Lowe's ratio test over all features: (query, match) feature pairs.
+std::vector<FeaturePair> RatioTestPairs(const StereoFeatures& match, const StereoFeatures& query, double ratio) {
+  std::vector<FeaturePair> pairs;
+  if (match.sift.descriptors.empty() || query.sift.descriptors.empty() || match.sift.descriptors.rows < 2) return pairs;
+  cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(query.sift.descriptors, match.sift.descriptors, knn, 2);
+  for (const auto& pair : knn) {
+    if (pair.size() < 2 || pair[0].distance >= ratio * pair[1].distance) continue;
+    pairs.push_back({pair[0].queryIdx, pair[0].trainIdx});
+  }
+  return pairs;
+}
+
+// The core on feature pairs.
+LoopGeometryResult EstimateFromPairs(const geometry::PinholeCamera& camera, const StereoFeatures& match, const StereoFeatures& query,
+                                     const std::vector<FeaturePair>& pairs, const LoopGeometryOptions& options) {
   std::vector<cv::Point2f> match_px, query_px;
   std::vector<double> match_depth, query_depth;
-  if (!match.sift.descriptors.empty() && !query.sift.descriptors.empty() && match.sift.descriptors.rows >= 2) {
-    cv::BFMatcher matcher(cv::NORM_L2);
-    std::vector<std::vector<cv::DMatch>> knn;
-    matcher.knnMatch(query.sift.descriptors, match.sift.descriptors, knn, 2);
-    for (const auto& pair : knn) {
-      if (pair.size() < 2 || pair[0].distance >= options.ratio * pair[1].distance) continue;
-      query_px.push_back(query.sift.keypoints[pair[0].queryIdx].pt);
-      query_depth.push_back(query.depth_m[pair[0].queryIdx]);
-      match_px.push_back(match.sift.keypoints[pair[0].trainIdx].pt);
-      match_depth.push_back(match.depth_m[pair[0].trainIdx]);
-    }
+  for (const FeaturePair& p : pairs) {
+    query_px.push_back(query.sift.keypoints[static_cast<size_t>(p.query)].pt);
+    query_depth.push_back(query.depth_m[static_cast<size_t>(p.query)]);
+    match_px.push_back(match.sift.keypoints[static_cast<size_t>(p.match)].pt);
+    match_depth.push_back(match.depth_m[static_cast<size_t>(p.match)]);
   }
   return EstimateLoopGeometry(camera, match_px, match_depth, query_px, query_depth, options);
+}
+
+}  // namespace
+
+LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,
+                                        const StereoFeatures& query, const LoopGeometryOptions& options) {
+  const std::vector<FeaturePair> pairs = RatioTestPairs(match, query, options.ratio);
+  LoopGeometryResult result = EstimateFromPairs(camera, match, query, pairs, options);
+  if (result.success || options.guided_radius_px <= 0) return result;
+  // The hypothesis: the same geometry with relaxed counts and no quality test.
+  LoopGeometryOptions relaxed = options;
+  relaxed.min_essential_inliers = options.guided_min_hypothesis_inliers;
+  relaxed.min_aligned_inliers = 3;
+  relaxed.max_rms_m = std::numeric_limits<double>::infinity();
+  relaxed.max_rotation_disagreement_deg = 180;
+  const LoopGeometryResult hypothesis = EstimateFromPairs(camera, match, query, pairs, relaxed);
+  if (!hypothesis.success) return result;
+  LoopGeometryResult guided =
+      EstimateFromPairs(camera, match, query, GuidedMatches(camera, match, query, hypothesis.query_from_match, options), options);
+  if (!guided.success) {
+    result.message += "; guided: " + guided.message;
+    return result;
+  }
+  guided.guided = true;
+  guided.message += " (guided)";
+  return guided;
 }
 
 }  // namespace loopbench::loop

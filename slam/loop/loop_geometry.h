@@ -80,6 +80,23 @@ struct LoopGeometryOptions {
   // pairs this test exists for (17 deg apart, 14-18 deg off ground truth) are still rejected, at
   // 15 deg too (above).
   double max_rotation_disagreement_deg = 15.0;
+  // Guided matching (slam/loop/guided_loop_matches.h) where the ratio-test matches fail: a pose
+  // hypothesis from the same geometry with relaxed counts (guided_min_hypothesis_inliers
+  // essential inliers, 3 aligned points, no RMS or rotation test) predicts where each match
+  // feature with depth lands in the query image; the nearest query feature in descriptor space
+  // within guided_radius_px is its partner when below guided_ratio times the second nearest
+  // there (guided_max_distance when alone; OpenCV's SIFT descriptors have norm 512), and the
+  // geometry runs again, with every count and test as above, on those pairs. 0 = off. The
+  // sequence detector lets such a pair neither confirm its sequence nor count without a
+  // neighbour that the ratio-test geometry verified (SequenceDetectorOptions::corner_pose_neighbour_pairs).
+  // Measured with the appearance detector (precision 1.0 unless said), off -> 10 px: office
+  // 320x240 0.798 -> 0.814, lobby 0.607 -> 0.607, twin_corridors 0.546 -> 0.550 with no false
+  // loop, office 640x480 0.777 -> 0.781 (precision 0.997 both); at 6 and 16 px the office gains
+  // less (0.802) and the lobby accepts one pair of eval overlap 0.26, just under the 0.3 of a loop.
+  double guided_radius_px = 10;
+  double guided_ratio = 0.9;
+  double guided_max_distance = 250;
+  int guided_min_hypothesis_inliers = 6;
   // Features per image for the geometry (0 = all).
   BowFeatureOptions features = {1000, 0.03};
   // How the right image is matched for depth (seed 000's 1-D KLT by default).
@@ -112,6 +129,7 @@ struct LoopGeometryResult {
   double rms_m = 0;                      // RMS 3-D residual of the final alignment's inliers
   double rotation_disagreement_deg = 0;  // essential vs refined rotation
   bool stereo_only = false;              // the pose is the stereo fallback's (stereo_fallback_hypotheses)
+  bool guided = false;                   // from the guided pairs (guided_radius_px), not the ratio test's
 };
 
 // The core, on given correspondences (the 5-point geometry, then the stereo fallback where it
@@ -127,7 +145,8 @@ LoopGeometryResult EstimateStereoLoopGeometry(const geometry::PinholeCamera& cam
                                               const std::vector<double>& match_depth_m, const std::vector<cv::Point2f>& query_px,
                                               const std::vector<double>& query_depth_m, const LoopGeometryOptions& options);
 
-// Matches the two feature sets (2-NN ratio test) and runs the core.
+// Matches the two feature sets (2-NN ratio test) and runs the core; where it fails and
+// options.guided_radius_px > 0, again on the guided pairs of its own relaxed pose (see the option).
 LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,
                                         const StereoFeatures& query, const LoopGeometryOptions& options);
 

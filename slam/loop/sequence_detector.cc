@@ -33,6 +33,8 @@ AppearanceCandidate SequenceCandidate(const SequenceDetectorResult& result, size
 
 constexpr const char* kLoneCornerPose =
     "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
+constexpr const char* kLoneGuidedPose =
+    "guided pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
 }  // namespace
 
 void SequenceDetectorOptions::Check() const {
@@ -230,8 +232,14 @@ void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, cons
   RejectLonePoses(
       sequence, options.corner_pose_neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
       [](const AppearanceCandidate& c) { return c.corner_pose; },
-      [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose; },
+      [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose && !c.guided; },
       kLoneCornerPose);
+  // Both tests read only the references, which neither changes, so their order does not matter.
+  RejectLonePoses(
+      sequence, options.corner_pose_neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
+      [](const AppearanceCandidate& c) { return c.guided; },
+      [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose && !c.guided; },
+      kLoneGuidedPose);
 }
 
 Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
@@ -330,9 +338,10 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
       c.significant = true;  // its sequence was accepted
       c.extension = true;
       verify(c);
-      if (c.verified && c.corner_pose && !PosesAgree(c, last, k - last_step, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
+      if (c.verified && (c.corner_pose || c.guided) &&
+          !PosesAgree(c, last, k - last_step, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
         c.verified = c.confirms = false;
-        c.message = kLoneCornerPose;
+        c.message = c.corner_pose ? kLoneCornerPose : kLoneGuidedPose;
       }
       c.accepted = c.verified;
       extensions.push_back(c);
@@ -426,7 +435,11 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
     }
     // The counts only gate the same computation, so the geometry's own verdict follows from them.
-    c.confirms = c.verified && !c.corner_pose && g.essential_inliers >= options.geometry.min_essential_inliers &&
+    // Guided pairs, like corner poses, never confirm: on a look-alike place (the office's exit
+    // room, built from the office's textures) they verify pairs that the ratio test cannot, which
+    // lifted its false sequence over min_verified_fraction (16 false loops).
+    c.guided = g.success && g.guided;
+    c.confirms = c.verified && !c.corner_pose && !c.guided && g.essential_inliers >= options.geometry.min_essential_inliers &&
                  g.aligned_inliers >= options.geometry.min_aligned_inliers;
     c.accepted = c.verified;
     c.stereo_only = g.stereo_only;
@@ -552,6 +565,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"stereo_only", c.stereo_only},
                           {"near_neighbour", c.near_neighbour},
                           {"corner_pose", c.corner_pose},
+                          {"guided", c.guided},
                           {"extension", c.extension},
                           {"message", c.message}});
   }

@@ -170,6 +170,7 @@ struct AppearanceCandidate {
   bool stereo_only = false;  // verified by the geometry's stereo fallback
   bool near_neighbour = false;  // verified, then rejected by the near_revisit_s test
   bool corner_pose = false;     // the pose is the corner matcher's (corner_loop_pose.h)
+  bool guided = false;          // the pose is from the geometry's guided pairs (LoopGeometryOptions::guided_radius_px)
   bool extension = false;       // past an end of its sequence (SequenceDetectorOptions::extend_pairs)
 };
 
@@ -218,8 +219,9 @@ bool IsConfirmed(const SequenceEvidence& evidence, const SequenceDetectorOptions
 // (in order along it): a verified stereo-only pair with no agreeing verified neighbour is
 // marked not verified (verified, confirms and accepted false, message set).
 void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options);
-// The same test for the pairs verified by the corner pose (SequenceDetectorOptions::corner_pose),
-// against the pairs the SIFT geometry verified, over corner_pose_neighbour_pairs positions.
+// The same test for the pairs verified by the corner pose (SequenceDetectorOptions::corner_pose)
+// or by the geometry's guided pairs (LoopGeometryOptions::guided_radius_px), against the pairs
+// the SIFT geometry verified from its ratio-test matches, over corner_pose_neighbour_pairs positions.
 void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options);
 
 // SequenceDetectorOptions::extend_pairs: past each end of every sequence with

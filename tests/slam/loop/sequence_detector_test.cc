@@ -115,6 +115,37 @@ TEST(CornerPoseNeighbours, NeedAnAgreeingSiftVerifiedNeighbour) {
   EXPECT_FALSE(ReadSequenceDetectorOptions({{"corner_pose", {{"enabled", false}}}}, "x").corner_pose.enabled);
 }
 
+// A pose from the geometry's guided pairs counts, like a corner pose, only next to an agreeing pair
+// verified from the ratio test; neither a corner pose nor another guided pose is such a reference.
+TEST(GuidedPoseNeighbours, NeedAnAgreeingRatioTestVerifiedNeighbour) {
+  SequenceDetectorOptions options;
+  options.corner_pose_neighbour_pairs = 3;
+  options.neighbour_agreement_m = 0.5;
+  auto guided = [](double camera_x_m) {
+    AppearanceCandidate c = Verified(camera_x_m, false);
+    c.guided = true;
+    return c;
+  };
+  AppearanceCandidate corner = Verified(1.3, false);
+  corner.corner_pose = true;
+  // 0: ratio test; 1: guided agreeing; 2: guided 3 m off; 3-5: failures; 6: guided next to a
+  // corner pose (7) and another guided pose (8) that agree with it, but no ratio-test pair.
+  std::vector<AppearanceCandidate> pairs = {Verified(0.0, false), guided(0.2), guided(3.4), {}, {}, {}, guided(1.2), corner, guided(1.4)};
+  for (int k = 3; k <= 5; ++k) pairs[k].message = "3-D alignment: too few inliers (2)";
+  std::vector<AppearanceCandidate*> sequence;
+  for (auto& c : pairs) sequence.push_back(&c);
+  CheckCornerPoseNeighbours(sequence, options);
+  EXPECT_TRUE(pairs[0].verified);
+  EXPECT_TRUE(pairs[1].verified && pairs[1].accepted);
+  EXPECT_FALSE(pairs[2].verified || pairs[2].accepted);
+  EXPECT_NE(pairs[2].message.find("guided pose agrees with no pair"), std::string::npos) << pairs[2].message;
+  EXPECT_FALSE(pairs[6].verified);
+  EXPECT_FALSE(pairs[8].verified);
+  // The corner pose has no ratio-test pair within 3 positions either.
+  EXPECT_FALSE(pairs[7].verified);
+  EXPECT_NE(pairs[7].message.find("corner pose agrees with no pair"), std::string::npos) << pairs[7].message;
+}
+
 // Extension past the ends of an accepted sequence: rows of frame 5 r; the sequence pairs rows
 // (12, 0), (13, 1), (14, 2). Before its start the match side is at the matrix's edge, so the
 // path runs on along the query rows (11, 0), (10, 0) until min_separation (10) stops it; after
