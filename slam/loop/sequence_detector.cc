@@ -12,6 +12,7 @@
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/loop/detector_frames.h"
 #include "slam/loop/frame_cache.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/tfidf.h"
@@ -44,6 +45,7 @@ void SequenceDetectorOptions::Check() const {
   if (diagonal_band < 0) fail("diagonal_band", "expected an integer >= 0");
   if (verify_step < 1) fail("verify_step", "expected an integer >= 1");
   if (threads < 0) fail("threads", "expected an integer >= 0 (0 = all cores)");
+  if (max_image_width_px != 0 && max_image_width_px < 32) fail("max_image_width_px", "expected 0 (full size) or a width >= 32");
   if (min_verified_pairs < 1) fail("min_verified_pairs", "expected an integer >= 1");
   if (!(min_verified_fraction >= 0 && min_verified_fraction <= 1)) fail("min_verified_fraction", "expected a fraction in [0, 1]");
   if (!(look_alike_ratio >= 0 && look_alike_ratio <= 1)) fail("look_alike_ratio", "expected a ratio in [0, 1]");
@@ -59,6 +61,7 @@ void SequenceDetectorOptions::Check() const {
   if (extend_max_gap < 0) fail("extend_max_gap", "expected an integer >= 0");
   if (corner_pose_neighbour_pairs < 1) fail("corner_pose_neighbour_pairs", "expected an integer >= 1");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
+  if (!(min_time_apart_s >= 0)) fail("min_time_apart_s", "expected a time >= 0");
   if (!(near_min_displacement_m >= 0)) fail("near_min_displacement_m", "expected a distance >= 0");
   if (detector_name.empty()) fail("detector_name", "expected a non-empty name");
   features.Check();
@@ -93,8 +96,10 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("extend_pairs", &o.extend_pairs);
   fields.Read("extend_max_gap", &o.extend_max_gap);
   fields.Read("near_revisit_s", &o.near_revisit_s);
+  fields.Read("min_time_apart_s", &o.min_time_apart_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
   fields.Read("threads", &o.threads);
+  fields.Read("max_image_width_px", &o.max_image_width_px);
   fields.Read("detector_name", &o.detector_name);
   o.features = ReadBowFeatureOptions(fields.Child("features"), path + ".features", source);
   o.common_mode = ReadCommonModeOptions(fields.Child("common_mode"), path + ".common_mode", source);
@@ -127,8 +132,10 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"extend_pairs", o.extend_pairs},
           {"extend_max_gap", o.extend_max_gap},
           {"near_revisit_s", o.near_revisit_s},
+          {"min_time_apart_s", o.min_time_apart_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
           {"threads", o.threads},
+          {"max_image_width_px", o.max_image_width_px},
           {"detector_name", o.detector_name},
           {"features", ToJson(o.features)},
           {"common_mode", ToJson(o.common_mode)},
@@ -361,8 +368,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
                                              const SequenceDetectorOptions& options, std::vector<int> frames,
                                              const AppearanceProgress& progress) {
   options.Check();
+  const DetectorFrames images(dataset, options.max_image_width_px);
   if (frames.empty()) {
-    for (int f = 0; f < dataset.num_frames(); f += options.frame_step) frames.push_back(f);
+    for (int f = 0; f < images.num_frames(); f += options.frame_step) frames.push_back(f);
   }
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   // Progress reports, one at a time from whichever worker finished an item.
@@ -377,7 +385,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   std::vector<std::vector<int>> words(frames.size());
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, frames.size(), [&](std::size_t k) {
-      words[k] = vocabulary.Quantize(ExtractSift(dataset.Left(frames[k]), options.features).descriptors);
+      words[k] = vocabulary.Quantize(ExtractSift(images.Left(frames[k]), options.features).descriptors);
       report("words", &words_done, static_cast<int>(frames.size()));
     });
   });
@@ -390,16 +398,25 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   // Geometry of the accepted pairs; stereo features and grid depth computed once per frame, with
   // the geometry's stereo matcher for both.
   FrameCache<StereoFeatures> features([&](int f) {
-    return ExtractStereoFeatures(dataset.Left(f), dataset.Right(f), dataset.info().rig, options.geometry);
+    return ExtractStereoFeatures(images.Left(f), images.Right(f), images.rig(), options.geometry);
   });
   FrameCache<GridDepth> grid_depths([&](int f) {
-    return EstimateGridDepth(dataset.Left(f), dataset.Right(f), dataset.info().rig, features::StereoMatchOptions{}, options.view_overlap);
+    return EstimateGridDepth(images.Left(f), images.Right(f), images.rig(), features::StereoMatchOptions{}, options.view_overlap);
   });
   LoopGeometryOptions pair_geometry = options.geometry;
   pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
   pair_geometry.min_aligned_inliers = std::min(options.geometry.min_aligned_inliers, options.confirmed_min_aligned_inliers);
   auto verify = [&](AppearanceCandidate& c) {
-    const LoopGeometryResult g = EstimateLoopGeometry(dataset.info().rig.camera, features.Get(c.match_frame), features.Get(c.query_frame), pair_geometry);
+    if ((c.query_frame - c.match_frame) / images.frame_rate_hz() <= options.min_time_apart_s) {
+      // Not a loop by the dataset's definition whatever the geometry says: a temporal neighbour,
+      // which counts neither for nor against its sequence (CountEvidence).
+      c.verified = c.confirms = c.accepted = false;
+      c.near_neighbour = true;
+      c.message = "not more than min_time_apart_s apart";
+      report("geometry", &pairs_done, pairs_total);
+      return;
+    }
+    const LoopGeometryResult g = EstimateLoopGeometry(images.rig().camera, features.Get(c.match_frame), features.Get(c.query_frame), pair_geometry);
     c.verified = g.success;
     c.query_from_match = g.query_from_match;
     c.inliers = g.aligned_inliers;
@@ -408,8 +425,8 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     std::string corner_message;
     if (!g.success && options.corner_pose.enabled) {
       const CornerLoopPose corner =
-          EstimateCornerLoopPose(dataset.Left(c.match_frame), dataset.Right(c.match_frame), dataset.Left(c.query_frame),
-                                 dataset.info().rig, options.corner_pose,
+          EstimateCornerLoopPose(images.Left(c.match_frame), images.Right(c.match_frame), images.Left(c.query_frame),
+                                 images.rig(), options.corner_pose,
                                  static_cast<std::uint64_t>(c.query_frame) * 1000003u + static_cast<std::uint64_t>(c.match_frame));
       if (corner.success) {
         c.verified = c.corner_pose = true;
@@ -420,7 +437,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     if (c.verified && options.min_view_overlap > 0) {
       const GridDepth& query_grid = grid_depths.Get(c.query_frame);
-      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, dataset.info().rig.camera, c.query_from_match.Inverse(),
+      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, images.rig().camera, c.query_from_match.Inverse(),
                                                                options.view_overlap, &grid_depths.Get(c.match_frame));
       c.view_overlap = overlap.overlap;
       if (overlap.overlap < options.min_view_overlap) {
@@ -428,7 +445,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
         c.message = "view overlap below min_view_overlap";
       }
     }
-    const double apart_s = (c.query_frame - c.match_frame) / dataset.info().frame_rate_hz;
+    const double apart_s = (c.query_frame - c.match_frame) / images.frame_rate_hz();
     if (c.verified && apart_s < options.near_revisit_s && c.query_from_match.translation.norm() <= options.near_min_displacement_m) {
       c.verified = false;
       c.near_neighbour = true;

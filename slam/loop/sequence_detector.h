@@ -77,6 +77,11 @@ struct SequenceDetectorOptions {
   // 5 s and 1.94 m apart (2.00 m of path) measured just over 2 m. The margin cost no recall on
   // the office or the lobby. 0 = off.
   double near_revisit_s = 10.0;
+  // A pair at most this far apart in time is no loop (DESIGN.md: a ground-truth loop is more than
+  // 5 s apart): it is not verified. Why: the matrix's min_separation lets streaks reach exactly
+  // 5 s, where a forward run of 2.5 m passes near_min_displacement_m (the lobby at 640x480:
+  // 7 such pairs, 50 frames apart, all accepted and none a loop). 0 = off.
+  double min_time_apart_s = 5.0;
   double near_min_displacement_m = 2.5;
   // Two levels of evidence. A sequence is confirmed by pairs that pass the geometry's own counts
   // (geometry.min_essential_inliers, min_aligned_inliers: the counts min_verified_pairs and
@@ -134,6 +139,14 @@ struct SequenceDetectorOptions {
   // false; 16 or 40 pairs find no more. 0 = off.
   int extend_pairs = 8;
   int extend_max_gap = 1;
+  // Frames wider than this are scaled down to it (area averaging, slam/loop/detector_frames.h)
+  // before anything reads them: the detector's thresholds were set at the seed's 320x240.
+  // Measured on the renderer's default 640x480 (recall of accepted loops, precision in
+  // parentheses), full size -> 320: office 0.781 (0.997) -> 0.880 (1.0), lobby 0.118 (0.811) ->
+  // 0.701 (0.978), and the office detector 44 s -> 18 s. The lobby's 10 false loops left are one
+  // streak where the second lap runs about 4 m ahead of the first: its evenly spaced pillars
+  // align at a pose one spacing off. 0 = full size.
+  int max_image_width_px = 320;
   // Worker threads for the per-frame features and the pairs' geometry (0 = all cores). Every
   // frame's and pair's result goes to its own slot and the steps that combine them run in
   // order, so the outputs are the same bits at any thread count.

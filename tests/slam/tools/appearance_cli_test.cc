@@ -85,12 +85,12 @@ class AppearanceCli : public ::testing::Test {
   // no sequence reaches the default match offset, so the plumbing test removes what the entropy rule picks
   // (min_sign_coherence 0), as before the rule existed. Its revisit comes 2 s after the first
   // pass at the same positions, which by eval's definition is no loop and which the detector's
-  // neighbour test (near_revisit_s) rejects: off here, the plumbing is what is tested.
+  // neighbour tests (near_revisit_s, min_time_apart_s) reject: off here, the plumbing is what is tested.
   static CommandResult RunWithPass(const fs::path& out, const std::string& more_arguments = "") {
     return RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --vocab " + Vocab().string() +
                        " --quiet --set loop.vote_enabled=false --set loop.appearance.sequence.min_separation=3"
                        " --set loop.appearance.significance.enabled=false --set loop.appearance.frame_step=1"
-                       " --set loop.appearance.common_mode.min_sign_coherence=0 --set loop.appearance.near_revisit_s=0" +
+                       " --set loop.appearance.common_mode.min_sign_coherence=0 --set loop.appearance.near_revisit_s=0 --set loop.appearance.min_time_apart_s=0" +
                        more_arguments,
                    Dir());
   }
@@ -173,7 +173,7 @@ TEST_F(AppearanceCli, OutputsAreTheSameBytesAtOneAndTwoThreads) {
                                           out.string() + " --frame-step 1 --set loop.appearance.sequence.min_separation=3"
                                           " --set loop.appearance.significance.enabled=false"
                                           " --set loop.appearance.common_mode.min_sign_coherence=0"
-                                          " --set loop.appearance.near_revisit_s=0 --set loop.appearance.threads=" +
+                                          " --set loop.appearance.near_revisit_s=0 --set loop.appearance.min_time_apart_s=0 --set loop.appearance.threads=" +
                                           std::to_string(threads),
                                       Dir());
     ASSERT_EQ(run.exit_code, 0) << run.err;
