@@ -50,6 +50,7 @@ void SequenceDetectorOptions::Check() const {
   if (!(min_verified_fraction >= 0 && min_verified_fraction <= 1)) fail("min_verified_fraction", "expected a fraction in [0, 1]");
   if (!(look_alike_ratio >= 0 && look_alike_ratio <= 1)) fail("look_alike_ratio", "expected a ratio in [0, 1]");
   if (!(look_alike_overlap > 0 && look_alike_overlap <= 1)) fail("look_alike_overlap", "expected a fraction in (0, 1]");
+  if (look_alike_transitive_rows < 0) fail("look_alike_transitive_rows", "expected an integer >= 0 (0 = off)");
   if (!(min_view_overlap >= 0 && min_view_overlap <= 1)) fail("min_view_overlap", "expected a fraction in [0, 1]");
   view_overlap.Check();
   if (confirmed_min_essential_inliers < 5) fail("confirmed_min_essential_inliers", "expected an integer >= 5");
@@ -86,6 +87,7 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("min_verified_fraction", &o.min_verified_fraction);
   fields.Read("look_alike_ratio", &o.look_alike_ratio);
   fields.Read("look_alike_overlap", &o.look_alike_overlap);
+  fields.Read("look_alike_transitive_rows", &o.look_alike_transitive_rows);
   fields.Read("min_view_overlap", &o.min_view_overlap);
   fields.Read("confirmed_min_essential_inliers", &o.confirmed_min_essential_inliers);
   fields.Read("confirmed_min_aligned_inliers", &o.confirmed_min_aligned_inliers);
@@ -122,6 +124,7 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"min_verified_fraction", o.min_verified_fraction},
           {"look_alike_ratio", o.look_alike_ratio},
           {"look_alike_overlap", o.look_alike_overlap},
+          {"look_alike_transitive_rows", o.look_alike_transitive_rows},
           {"min_view_overlap", o.min_view_overlap},
           {"confirmed_min_essential_inliers", o.confirmed_min_essential_inliers},
           {"confirmed_min_aligned_inliers", o.confirmed_min_aligned_inliers},
@@ -170,6 +173,44 @@ std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const s
     }
   }
   return look_alike;
+}
+
+std::vector<bool> FindTransitiveLookAlikes(const std::vector<Sequence>& sequences, const std::vector<bool>& accepted,
+                                           const std::vector<bool>& look_alike, const SequenceDetectorOptions& options) {
+  LB_CHECK(accepted.size() == sequences.size() && look_alike.size() == sequences.size(), "one flag per sequence");
+  std::vector<bool> rejected(sequences.size(), false);
+  const int tolerance = options.look_alike_transitive_rows;
+  if (tolerance <= 0 || options.look_alike_ratio <= 0) return rejected;
+  auto strength = [&](size_t s) { return sequences[s].eta / static_cast<double>(std::max<size_t>(1, sequences[s].pairs.size())); };
+  // Per sequence: its match rows for each query row.
+  std::vector<std::map<int, std::vector<int>>> rows_of(sequences.size());
+  for (size_t s = 0; s < sequences.size(); ++s) {
+    for (const auto& [query, match] : sequences[s].pairs) rows_of[s][query].push_back(match);
+  }
+  auto near = [tolerance](const std::vector<int>& rows, int row) {
+    return std::any_of(rows.begin(), rows.end(), [&](int r) { return std::abs(r - row) <= tolerance; });
+  };
+  for (size_t s = 0; s < sequences.size(); ++s) {
+    if (!accepted[s] || sequences[s].pairs.empty()) continue;
+    for (size_t r = 0; r < sequences.size() && !rejected[s]; ++r) {
+      if (r == s || !accepted[r] || !(strength(s) < options.look_alike_ratio * strength(r))) continue;
+      for (size_t l = 0; l < sequences.size() && !rejected[s]; ++l) {
+        if (!look_alike[l]) continue;
+        std::vector<int> shared;  // query rows that both r and l take somewhere
+        for (const auto& [query, matches] : rows_of[r]) {
+          if (rows_of[l].contains(query)) shared.push_back(query);
+        }
+        if (shared.empty()) continue;
+        int closed = 0;
+        for (const auto& [a, b] : sequences[s].pairs) {
+          closed += std::any_of(shared.begin(), shared.end(),
+                                [&](int q) { return near(rows_of[r].at(q), a) && near(rows_of[l].at(q), b); });
+        }
+        rejected[s] = closed >= options.look_alike_overlap * static_cast<double>(sequences[s].pairs.size());
+      }
+    }
+  }
+  return rejected;
 }
 
 SequenceEvidence CountEvidence(const std::vector<AppearanceCandidate*>& tried) {
@@ -552,6 +593,17 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   }
   std::vector<bool> accepted_sequence(num_sequences);
   for (size_t s = 0; s < num_sequences; ++s) accepted_sequence[s] = confirmed(s) && !result.look_alike[s];
+  const std::vector<bool> transitive = FindTransitiveLookAlikes(result.sequences, accepted_sequence, result.look_alike, options);
+  for (AppearanceCandidate& c : result.candidates) {
+    if (!transitive[static_cast<size_t>(c.sequence)]) continue;
+    c.look_alike = true;
+    c.accepted = false;
+  }
+  for (size_t s = 0; s < num_sequences; ++s) {
+    if (!transitive[s]) continue;
+    result.look_alike[s] = true;
+    accepted_sequence[s] = false;
+  }
   arena.execute([&] { ExtendAcceptedSequences(accepted_sequence, verify, options, &result); });
   return result;
 }

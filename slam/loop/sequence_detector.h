@@ -43,6 +43,19 @@ struct SequenceDetectorOptions {
   // about equally. 0 = off.
   double look_alike_ratio = 0.8;
   double look_alike_overlap = 0.5;
+  // Transitive look-alikes (FindTransitiveLookAlikes): the tolerance in matrix rows (0 = off).
+  // Why: a look-alike met for the first time has no stronger sequence to claim its query frames.
+  // On twin_corridors at 640x480 the first lap's north segment against its south twin (frames
+  // 670-835 against 260-410, p = 7e-6) verified 86 % of its pairs (39 % at 320x240) and passed
+  // min_verified_fraction: 51 false loops. In the second lap the same north frames are claimed by
+  // the first lap's north (accepted) and flagged against the south (look-alike), which rules the
+  // first-lap sequence out. Measured (recall at precision 1.0 unless said): 0 false loops there
+  // (0.582 at 0.859 before), office and lobby at 320x240 and office at 640x480 unchanged, lobby at
+  // 640x480 0.701 -> 0.673 (one true sequence out, whose look-alike flag was itself wrong). The
+  // mirrored test (r to s's match rows, l to its query rows), equally valid by that argument,
+  // rejected true sequences on the office and the lobby (0.814 -> 0.773, 0.607 -> 0.455), where
+  // revisits of revisits get look-alike flags: not used.
+  int look_alike_transitive_rows = 2;
   // A significant sequence's verified pairs are accepted only when at least min_verified_pairs
   // of its pairs verified, and at least min_verified_fraction of those tried (1 and 0 = any). A
   // true revisit verifies along most of its length; a look-alike only where the identical parts
@@ -216,6 +229,15 @@ SequenceDetectorResult DetectSequences(const std::vector<BowVector>& vectors, co
 // with at least one geometrically verified pair (`verified_pairs`) can suppress another.
 std::vector<bool> FindLookAlikes(const std::vector<Sequence>& sequences, const std::vector<double>& p_values,
                                  const std::vector<int>& verified_pairs, const SequenceDetectorOptions& options);
+
+// Per sequence: whether the transitive look-alike test (SequenceDetectorOptions::
+// look_alike_transitive_rows) rejects it. A sequence s that `accepted` holds is rejected when a
+// stronger accepted sequence r and a look-alike l (look_alike) share query rows q such that r
+// takes q to s's query rows and l takes q to s's match rows (each within the tolerance), for at
+// least look_alike_overlap of s's pairs, and s is weaker than look_alike_ratio times r: q is at
+// s's query place (r) and not at its match place (l), so those two are not one place either.
+std::vector<bool> FindTransitiveLookAlikes(const std::vector<Sequence>& sequences, const std::vector<bool>& accepted,
+                                           const std::vector<bool>& look_alike, const SequenceDetectorOptions& options);
 
 // The geometry's evidence on one sequence: its pairs that confirm it (verified with the
 // geometry's own counts) and the pairs that count as tried (the geometry ran, and the pair is not

@@ -7,16 +7,18 @@ The guards overlap, so each is removed from a configuration that needs it:
   view-overlap and neighbour tests), significance bound 0.5 % (the seed's), a sequence's pairs
   accepted only when at least 3 and 50 % of them verify (min_verified_pairs,
   min_verified_fraction);
-- no_verified_fraction: the defaults without that rule; no_look_alike: no_verified_fraction
-  without look-alike suppression;
-- seed_guards: the seed's own pipeline (none of today's additions to the matrix or the
-  significance) with the seed's guards alone, at the 1e-8 bound they need then;
+- no_verified_fraction: the defaults without that rule and without the transitive look-alike
+  test (look_alike_transitive_rows), either of which keeps the first lap's look-alike, which no
+  stronger sequence claims, out; no_look_alike: no_verified_fraction without look-alike
+  suppression;
+- seed_guards: the seed's own pipeline (none of today's additions to the matrix, the
+  significance or the look-alikes) with the seed's guards alone, at the 1e-8 bound they need then;
   no_common_mode, no_significance and neither remove one more from it. In today's pipeline the
   standardisation takes out what a one-signed component carries, so removing the common mode
   there changes nothing on this run; in the seed's, it is the only normalisation.
-Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 297 / 0,
-no_verified_fraction 335 / 38, no_look_alike 479 / 147, seed_guards 147 / 0, no_common_mode
-151 / 0, no_significance 169 / 22, neither 187 / 36.
+Measured on this run (320x240, 2 Hz, frame_step 1; accepted / false): defaults 301 / 0,
+no_verified_fraction 340 / 39, no_look_alike 491 / 150, seed_guards 148 / 0, no_common_mode
+152 / 0, no_significance 170 / 22, neither 178 / 26.
 So asserted: defaults and seed_guards accept none; no_verified_fraction, no_significance and
 neither accept at least one false loop; no_look_alike accepts more than no_verified_fraction
 (look-alike suppression cuts the false loops when the verified-fraction rule does not guard);

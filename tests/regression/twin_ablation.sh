@@ -36,21 +36,24 @@ run "$work/sim.log" "$sim" render --scene "$root/scenes/twin_corridors.json" --t
 
 # Two pipelines. Today's defaults (standardised matrix, sign-coherent common mode, step-down
 # null, ...) and the seed's own pipeline (`seed`: none of those additions, the seed's reading of
-# each step, at the 1e-8 bound its guards need without the verified-fraction rule). The
+# each step, at the 1e-8 bound its guards need without the verified-fraction rule and the
+# transitive look-alike test). The
 # ablations remove one guard each from the configuration that needs it: no_verified_fraction
-# and no_look_alike from the defaults, no_common_mode, no_significance and neither from the
+# (with the transitive look-alike test, which keeps the same first-lap look-alike out) and
+# no_look_alike from the defaults, no_common_mode, no_significance and neither from the
 # seed's pipeline, where common-mode removal is the only normalisation of the matrix (today's
 # standardisation also takes out what a one-signed component carries).
 seed=(--set loop.appearance.standardize.enabled=false --set loop.appearance.common_mode.min_sign_coherence=0
       --set loop.appearance.sequence.stop_scores=false --set loop.appearance.sequence.stop_penalty=0.1
       --set loop.appearance.sequence.match_offset=0.1 --set loop.appearance.significance.step_down_rounds=0
       --set loop.appearance.significance.max_p_value=1e-8 --set loop.appearance.min_verified_pairs=1
-      --set loop.appearance.min_verified_fraction=0)
+      --set loop.appearance.min_verified_fraction=0 --set loop.appearance.look_alike_transitive_rows=0)
 for variant in defaults seed_guards no_verified_fraction no_look_alike no_common_mode no_significance neither; do
   case $variant in
     defaults) set_args=() ;;
     seed_guards) set_args=("${seed[@]}") ;;
-    no_verified_fraction) set_args=(--set loop.appearance.min_verified_pairs=1 --set loop.appearance.min_verified_fraction=0) ;;
+    no_verified_fraction) set_args=(--set loop.appearance.min_verified_pairs=1 --set loop.appearance.min_verified_fraction=0
+                                    --set loop.appearance.look_alike_transitive_rows=0) ;;
     no_look_alike) set_args=(--set loop.appearance.min_verified_pairs=1 --set loop.appearance.min_verified_fraction=0
                              --set loop.appearance.look_alike_ratio=0) ;;
     no_common_mode) set_args=("${seed[@]}" --set loop.appearance.common_mode.enabled=false) ;;

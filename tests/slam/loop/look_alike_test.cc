@@ -132,3 +132,62 @@ TEST(StepDownNull, MaskingAConfirmedLoopLowersTheNullForTheNextOne) {
 
 }  // namespace
 }  // namespace loopbench::loop
+
+namespace loopbench::loop {
+namespace {
+
+// twin_corridors' first lap: the north segment's rows 130..159 match the south's 50..79 (s), and
+// nothing stronger claims rows 130..159 yet. In the second lap, rows 300..329 match the first
+// lap's north (r, accepted, strong) and the south (l, a look-alike): s joins the two places that
+// l says are not one, and is rejected when it is the weaker of s and r.
+struct TwinLaps {
+  std::vector<Sequence> sequences = {Streak(300, 130, 30, 0.19), Streak(130, 50, 30, 0.09), Streak(300, 50, 30, 0.08)};
+  std::vector<bool> accepted = {true, true, false};
+  std::vector<bool> look_alike = {false, false, true};
+};
+
+TEST(TransitiveLookAlike, AFirstLapLookAlikeIsRuledOutByTheSecondLap) {
+  const TwinLaps twin;
+  const std::vector<bool> rejected = FindTransitiveLookAlikes(twin.sequences, twin.accepted, twin.look_alike, Options());
+  EXPECT_FALSE(rejected[0]);
+  EXPECT_TRUE(rejected[1]);
+  EXPECT_FALSE(rejected[2]);  // already a look-alike, not accepted
+}
+
+TEST(TransitiveLookAlike, KeepsAStrongSequenceAndNeedsTheLookAlikeAndTheAnchor) {
+  TwinLaps strong;
+  strong.sequences[1].eta = 0.17 * 30;  // above look_alike_ratio (0.8) x the anchor's 0.19
+  EXPECT_FALSE(FindTransitiveLookAlikes(strong.sequences, strong.accepted, strong.look_alike, Options())[1]);
+  TwinLaps no_flag;
+  no_flag.look_alike[2] = false;  // no look-alike to transfer
+  EXPECT_FALSE(FindTransitiveLookAlikes(no_flag.sequences, no_flag.accepted, no_flag.look_alike, Options())[1]);
+  TwinLaps no_anchor;
+  no_anchor.accepted[0] = false;  // the second lap's revisit not accepted
+  EXPECT_FALSE(FindTransitiveLookAlikes(no_anchor.sequences, no_anchor.accepted, no_anchor.look_alike, Options())[1]);
+  TwinLaps elsewhere;
+  elsewhere.sequences[1] = Streak(130, 52, 30, 0.09);  // 2 rows off (the tolerance): still closes
+  EXPECT_TRUE(FindTransitiveLookAlikes(elsewhere.sequences, elsewhere.accepted, elsewhere.look_alike, Options())[1]);
+  elsewhere.sequences[1] = Streak(130, 90, 30, 0.09);  // match rows 40 away from the look-alike's
+  EXPECT_FALSE(FindTransitiveLookAlikes(elsewhere.sequences, elsewhere.accepted, elsewhere.look_alike, Options())[1]);
+}
+
+// The mirrored triangle (the anchor reaches s's match rows, the look-alike its query rows) is
+// not used: revisits of revisits carry look-alike flags on the office and the lobby.
+TEST(TransitiveLookAlike, OnlyTheDirectedTriangleCounts) {
+  TwinLaps mirrored;
+  mirrored.sequences[0] = Streak(300, 50, 30, 0.19);   // anchor to s's match rows
+  mirrored.sequences[2] = Streak(300, 130, 30, 0.08);  // look-alike to s's query rows
+  EXPECT_FALSE(FindTransitiveLookAlikes(mirrored.sequences, mirrored.accepted, mirrored.look_alike, Options())[1]);
+}
+
+TEST(TransitiveLookAlike, ZeroRowsIsOffAndTheKeyIsChecked) {
+  const TwinLaps twin;
+  SequenceDetectorOptions options = Options();
+  options.look_alike_transitive_rows = 0;
+  EXPECT_FALSE(FindTransitiveLookAlikes(twin.sequences, twin.accepted, twin.look_alike, options)[1]);
+  EXPECT_EQ(ReadSequenceDetectorOptions({{"look_alike_transitive_rows", 3}}, "x").look_alike_transitive_rows, 3);
+  EXPECT_THROW(ReadSequenceDetectorOptions({{"look_alike_transitive_rows", -1}}, "x"), InputError);
+}
+
+}  // namespace
+}  // namespace loopbench::loop
