@@ -16,3 +16,8 @@ add_test(NAME regression_office_5laps
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/office_5laps.sh ${PROJECT_BINARY_DIR}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(regression_office_5laps PROPERTIES ENVIRONMENT "CI=1" TIMEOUT 1200 LABELS regression)
+# twin_corridors at 640x480 (about a minute on 2 cores): no false loop with the defaults.
+add_test(NAME regression_twin_full_size
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/twin_full_size.sh ${PROJECT_BINARY_DIR}
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(regression_twin_full_size PROPERTIES ENVIRONMENT "CI=1" TIMEOUT 600 LABELS regression SKIP_RETURN_CODE 77)
