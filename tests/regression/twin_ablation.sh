@@ -8,29 +8,9 @@
 # poses as every 5th frame of the full dataset), every frame into the matrix (frame_step 1).
 # Usage: twin_ablation.sh BUILD_DIR    (exit 0 pass, 1 fail, 77 a prerequisite is missing)
 set -euo pipefail
-root=$(cd "$(dirname "$0")/../.." && pwd)
-build=$1; shift
-python=/usr/bin/python3
-sim=$build/sim/loopbench-sim
-slam=$build/slam/loopbench-slam
-eval=$build/eval/loopbench-eval
-vocab=$root/scenes/vocab/default.vocab
-for file in "$sim" "$slam" "$eval" "$python"; do
-  [[ -x $file ]] || { echo "twin_ablation: missing $file" >&2; exit 77; }
-done
-[[ -f $vocab ]] || { echo "twin_ablation: missing $vocab" >&2; exit 77; }
-mkdir -p "$build/tests/regression"
-work=$(mktemp -d "$build/tests/regression/twin_ablation.XXXXXX"); trap 'rm -rf "$work"' EXIT
-run() { local log=$1; shift; "$@" >"$log" 2>&1 || { cat "$log"; exit 1; }; }
+name=twin_ablation
+source "$(dirname "$0")/twin_setup.sh" "$1"
 
-"$python" - "$root/scenes/trajectories/twin_corridors.json" "$work/trajectory.json" <<'EOF'
-import json, sys
-with open(sys.argv[1], encoding="utf-8") as f:
-    trajectory = json.load(f)
-trajectory["frame_rate_hz"] = 2  # 10 Hz in the scene's trajectory: 5x fewer frames
-with open(sys.argv[2], "w", encoding="utf-8") as f:
-    json.dump(trajectory, f, indent=1)
-EOF
 run "$work/sim.log" "$sim" render --scene "$root/scenes/twin_corridors.json" --trajectory "$work/trajectory.json" \
   --out "$work/dataset" --seed 0 --set rig.width=320 --set rig.height=240
 

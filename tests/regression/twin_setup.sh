@@ -1,0 +1,29 @@
+# Sourced by the twin_corridors regressions (twin_ablation.sh, twin_full_size.sh), after
+# `name=<script name>` and with the build folder as "$1": sets root, build, python, sim, slam,
+# eval, vocab and work (a scratch folder removed on exit), defines run LOG COMMAND... (the
+# command's output into LOG, shown and exit 1 on failure), exits 77 when a prerequisite is
+# missing, and writes "$work/trajectory.json": the scene's trajectory at 2 Hz instead of 10 Hz
+# (the same poses as every 5th frame of the full dataset).
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+build=$1
+python=/usr/bin/python3
+sim=$build/sim/loopbench-sim
+slam=$build/slam/loopbench-slam
+eval=$build/eval/loopbench-eval
+vocab=$root/scenes/vocab/default.vocab
+for file in "$sim" "$slam" "$eval" "$python"; do
+  [[ -x $file ]] || { echo "$name: missing $file" >&2; exit 77; }
+done
+[[ -f $vocab ]] || { echo "$name: missing $vocab" >&2; exit 77; }
+mkdir -p "$build/tests/regression"
+work=$(mktemp -d "$build/tests/regression/$name.XXXXXX"); trap 'rm -rf "$work"' EXIT
+run() { local log=$1; shift; "$@" >"$log" 2>&1 || { cat "$log"; exit 1; }; }
+
+"$python" - "$root/scenes/trajectories/twin_corridors.json" "$work/trajectory.json" <<'PY'
+import json, sys
+with open(sys.argv[1], encoding="utf-8") as f:
+    trajectory = json.load(f)
+trajectory["frame_rate_hz"] = 2  # 10 Hz in the scene's trajectory: 5x fewer frames
+with open(sys.argv[2], "w", encoding="utf-8") as f:
+    json.dump(trajectory, f, indent=1)
+PY
