@@ -1,5 +1,6 @@
 #include "slam/loop/guided_loop_matches.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -20,7 +21,7 @@ std::vector<FeaturePair> GuidedMatches(const geometry::PinholeCamera& camera, co
   const double radius2 = options.guided_radius_px * options.guided_radius_px;
   for (int m = 0; m < num_match; ++m) {
     const double z = match.depth_m[static_cast<size_t>(m)];
-    if (!(std::isfinite(z) && z >= options.min_depth_m && z <= options.max_depth_m)) continue;
+    if (!UsableDepth(z, options)) continue;
     const cv::Point2f& pm = match.sift.keypoints[static_cast<size_t>(m)].pt;
     const Eigen::Vector3d in_query = query_from_match * camera.Backproject(Eigen::Vector2d(pm.x, pm.y), z);
     if (!(in_query.z() > options.min_depth_m)) continue;
@@ -49,14 +50,12 @@ std::vector<FeaturePair> GuidedMatches(const geometry::PinholeCamera& camera, co
     claimed_by[static_cast<size_t>(best)] = m;
     claim_distance[static_cast<size_t>(best)] = best_distance;
   }
-  std::vector<int> query_of(static_cast<size_t>(num_match), -1);
-  for (int q = 0; q < num_query; ++q) {
-    if (claimed_by[static_cast<size_t>(q)] >= 0) query_of[static_cast<size_t>(claimed_by[static_cast<size_t>(q)])] = q;
-  }
   std::vector<FeaturePair> pairs;
-  for (int m = 0; m < num_match; ++m) {
-    if (query_of[static_cast<size_t>(m)] >= 0) pairs.push_back({query_of[static_cast<size_t>(m)], m});
+  for (int q = 0; q < num_query; ++q) {
+    if (claimed_by[static_cast<size_t>(q)] >= 0) pairs.push_back({q, claimed_by[static_cast<size_t>(q)]});
   }
+  // A match feature keeps at most one query feature, so this order is unique.
+  std::sort(pairs.begin(), pairs.end(), [](const FeaturePair& a, const FeaturePair& b) { return a.match < b.match; });
   return pairs;
 }
 

@@ -26,7 +26,6 @@ cv::Mat ToGrey(const cv::Mat& image) {
   return grey;
 }
 
-bool UsableDepth(double z, const LoopGeometryOptions& o) { return std::isfinite(z) && z >= o.min_depth_m && z <= o.max_depth_m; }
 
 Eigen::Vector3d Backproject(const geometry::PinholeCamera& camera, const cv::Point2f& px, double z) {
   return camera.Backproject(Eigen::Vector2d(px.x, px.y), z);
@@ -115,6 +114,10 @@ void RefineAlignment(geometry::Rigid3d estimate, const std::vector<Eigen::Vector
 }
 
 }  // namespace
+
+bool UsableDepth(double z_m, const LoopGeometryOptions& options) {
+  return std::isfinite(z_m) && z_m >= options.min_depth_m && z_m <= options.max_depth_m;
+}
 
 void LoopGeometryOptions::Check() const {
   auto fail = [](const char* field, const char* expected) {

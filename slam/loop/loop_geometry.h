@@ -105,6 +105,9 @@ struct LoopGeometryOptions {
   void Check() const;
 };
 
+// A stereo depth the geometry uses: finite and within [min_depth_m, max_depth_m].
+bool UsableDepth(double z_m, const LoopGeometryOptions& options);
+
 // Path "loop.appearance.geometry"; null keeps defaults; unknown keys are errors; checked.
 LoopGeometryOptions ReadLoopGeometryOptions(const nlohmann::json& object, const std::string& path, const std::string& source);
 nlohmann::json ToJson(const LoopGeometryOptions& options);

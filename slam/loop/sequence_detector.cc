@@ -277,17 +277,15 @@ void CheckStereoOnlyNeighbours(std::vector<AppearanceCandidate*>& sequence, cons
 }
 
 void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, const SequenceDetectorOptions& options) {
+  // The references: pairs the SIFT geometry verified from its ratio-test matches. Both tests read
+  // only them, and neither changes them, so their order does not matter.
+  const auto ratio_test_verified = [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose && !c.guided; };
   RejectLonePoses(
       sequence, options.corner_pose_neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
-      [](const AppearanceCandidate& c) { return c.corner_pose; },
-      [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose && !c.guided; },
-      kLoneCornerPose);
-  // Both tests read only the references, which neither changes, so their order does not matter.
+      [](const AppearanceCandidate& c) { return c.corner_pose; }, ratio_test_verified, kLoneCornerPose);
   RejectLonePoses(
       sequence, options.corner_pose_neighbour_pairs, options.neighbour_agreement_m, options.neighbour_agreement_deg,
-      [](const AppearanceCandidate& c) { return c.guided; },
-      [](const AppearanceCandidate& c) { return c.verified && !c.corner_pose && !c.guided; },
-      kLoneGuidedPose);
+      [](const AppearanceCandidate& c) { return c.guided; }, ratio_test_verified, kLoneGuidedPose);
 }
 
 Eigen::MatrixXd MaskExplainedCells(const Eigen::MatrixXd& matrix, const std::vector<std::vector<std::pair<int, int>>>& explained,
@@ -586,23 +584,19 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   std::vector<int> confirming_pairs;
   for (const SequenceEvidence& e : evidence) confirming_pairs.push_back(e.confirming_pairs);
   result.look_alike = FindLookAlikes(result.sequences, result.p_values, confirming_pairs, options);
-  for (AppearanceCandidate& c : result.candidates) {
-    if (!result.look_alike[static_cast<size_t>(c.sequence)]) continue;
-    c.look_alike = true;
-    c.accepted = false;
-  }
   std::vector<bool> accepted_sequence(num_sequences);
   for (size_t s = 0; s < num_sequences; ++s) accepted_sequence[s] = confirmed(s) && !result.look_alike[s];
+  // The transitive test judges the sequences accepted so far against the direct look-alikes.
   const std::vector<bool> transitive = FindTransitiveLookAlikes(result.sequences, accepted_sequence, result.look_alike, options);
-  for (AppearanceCandidate& c : result.candidates) {
-    if (!transitive[static_cast<size_t>(c.sequence)]) continue;
-    c.look_alike = true;
-    c.accepted = false;
-  }
   for (size_t s = 0; s < num_sequences; ++s) {
     if (!transitive[s]) continue;
     result.look_alike[s] = true;
     accepted_sequence[s] = false;
+  }
+  for (AppearanceCandidate& c : result.candidates) {
+    if (!result.look_alike[static_cast<size_t>(c.sequence)]) continue;
+    c.look_alike = true;
+    c.accepted = false;
   }
   arena.execute([&] { ExtendAcceptedSequences(accepted_sequence, verify, options, &result); });
   return result;

@@ -40,9 +40,6 @@ for variant in defaults seed_guards no_verified_fraction no_look_alike no_common
     no_significance) set_args=("${seed[@]}" --set loop.appearance.significance.enabled=false) ;;
     neither) set_args=("${seed[@]}" --set loop.appearance.common_mode.enabled=false --set loop.appearance.significance.enabled=false) ;;
   esac
-  run "$work/slam_$variant.log" "$slam" appearance "$work/dataset" --vocab "$vocab" --out "$work/$variant" \
-    --set loop.appearance.frame_step=1 "${set_args[@]}"
-  run "$work/eval_$variant.log" "$eval" loops --dataset "$work/dataset" --loops "$work/$variant/loops.json" \
-    --set loops.frame_step=1 --no-plots --out "$work/$variant/eval"
+  run_variant "$variant" "${set_args[@]}"
 done
 "$python" "$root/tests/regression/check_twin_ablation.py" "$work"

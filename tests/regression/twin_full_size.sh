@@ -16,10 +16,7 @@ for variant in defaults no_transitive; do
     defaults) set_args=() ;;
     no_transitive) set_args=(--set loop.appearance.look_alike_transitive_rows=0) ;;
   esac
-  run "$work/slam_$variant.log" "$slam" appearance "$work/dataset" --vocab "$vocab" --out "$work/$variant" \
-    --set loop.appearance.frame_step=1 "${set_args[@]}"
-  run "$work/eval_$variant.log" "$eval" loops --dataset "$work/dataset" --loops "$work/$variant/loops.json" \
-    --set loops.frame_step=1 --no-plots --out "$work/$variant/eval"
+  run_variant "$variant" "${set_args[@]}"
 done
 "$python" - "$work" <<'PY'
 import json, os, sys

@@ -1,7 +1,9 @@
 # Sourced by the twin_corridors regressions (twin_ablation.sh, twin_full_size.sh), after
 # `name=<script name>` and with the build folder as "$1": sets root, build, python, sim, slam,
 # eval, vocab and work (a scratch folder removed on exit), defines run LOG COMMAND... (the
-# command's output into LOG, shown and exit 1 on failure), exits 77 when a prerequisite is
+# command's output into LOG, shown and exit 1 on failure) and run_variant VARIANT ARGS... (the
+# appearance detector on "$work/dataset", every frame into the matrix, with ARGS, into
+# "$work/VARIANT", and eval's loops into "$work/VARIANT/eval"), exits 77 when a prerequisite is
 # missing, and writes "$work/trajectory.json": the scene's trajectory at 2 Hz instead of 10 Hz
 # (the same poses as every 5th frame of the full dataset).
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -18,6 +20,13 @@ done
 mkdir -p "$build/tests/regression"
 work=$(mktemp -d "$build/tests/regression/$name.XXXXXX"); trap 'rm -rf "$work"' EXIT
 run() { local log=$1; shift; "$@" >"$log" 2>&1 || { cat "$log"; exit 1; }; }
+run_variant() {
+  local variant=$1; shift
+  run "$work/slam_$variant.log" "$slam" appearance "$work/dataset" --vocab "$vocab" --out "$work/$variant" \
+    --set loop.appearance.frame_step=1 "$@"
+  run "$work/eval_$variant.log" "$eval" loops --dataset "$work/dataset" --loops "$work/$variant/loops.json" \
+    --set loops.frame_step=1 --no-plots --out "$work/$variant/eval"
+}
 
 "$python" - "$root/scenes/trajectories/twin_corridors.json" "$work/trajectory.json" <<'PY'
 import json, sys
