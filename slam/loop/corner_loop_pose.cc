@@ -7,6 +7,12 @@
 
 namespace loopbench::loop {
 
+CornerMatcherOptions CornerPoseMatcherDefaults() {
+  CornerMatcherOptions options;
+  options.klt_pyramid_levels = 0;
+  return options;
+}
+
 void CornerLoopPoseOptions::Check() const {
   auto fail = [](const char* field, const char* expected) {
     throw InputError("options", std::string("loop.appearance.corner_pose.") + field, expected);
@@ -16,6 +22,9 @@ void CornerLoopPoseOptions::Check() const {
   if (min_inliers < 4) fail("min_inliers", "expected an integer >= 4");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) fail("min_inlier_ratio", "expected a fraction in [0, 1]");
   if (!(max_rms_px > 0)) fail("max_rms_px", "expected a distance > 0");
+  if (matcher.klt_pyramid_levels < 0 || matcher.klt_pyramid_levels > 6) {
+    fail("klt_pyramid_levels", "expected a count in [0, 6]");
+  }
   stereo.Check();
   matcher.Check();
 }
@@ -33,6 +42,7 @@ CornerLoopPoseOptions ReadCornerLoopPoseOptions(const nlohmann::json& object, co
   fields.Read("min_inliers", &o.min_inliers);
   fields.Read("min_inlier_ratio", &o.min_inlier_ratio);
   fields.Read("max_rms_px", &o.max_rms_px);
+  fields.Read("klt_pyramid_levels", &o.matcher.klt_pyramid_levels);
   fields.Finish();
   io::CheckOptionsFrom(o, source);
   return o;
@@ -46,7 +56,8 @@ nlohmann::json ToJson(const CornerLoopPoseOptions& o) {
           {"seed", o.seed},
           {"min_inliers", o.min_inliers},
           {"min_inlier_ratio", o.min_inlier_ratio},
-          {"max_rms_px", o.max_rms_px}};
+          {"max_rms_px", o.max_rms_px},
+          {"klt_pyramid_levels", o.matcher.klt_pyramid_levels}};
 }
 
 CornerLoopPose EstimateCornerLoopPose(const cv::Mat& match_left, const cv::Mat& match_right, const cv::Mat& query_left,

@@ -25,6 +25,15 @@
 
 namespace loopbench::loop {
 
+// The matcher's own defaults (the affine warp) with KLT on the base level only
+// (klt_pyramid_levels 0). The P3P below rejects what that adds wrong on repeated texture, and it
+// gains the right tracks that the coarse levels of a circle's small patch lose: appearance recall
+// at precision 1.0 (320x240) office 0.814 -> 0.818, lobby 0.607 -> 0.617, twin_corridors 0.550 ->
+// 0.557. The standalone matcher keeps two levels: with none it matched 14 % more right corners on
+// Table I's pairs, but more wrong ones too (table1.py's 60 pairs, seeds 0-2: 88.0 % correct
+// against 91.5 %).
+CornerMatcherOptions CornerPoseMatcherDefaults();
+
 struct CornerLoopPoseOptions {
   // Off = the SIFT geometry only.
   bool enabled = true;
@@ -34,9 +43,10 @@ struct CornerLoopPoseOptions {
   // Corners nearer / farther than this are not used (m), as the SIFT geometry's depth bounds.
   double min_depth_m = 0.3;
   double max_depth_m = 20.0;
-  // The corner matcher: its own defaults (the affine warp), not read from JSON (loop.corner is the
-  // standalone matcher's and the verifier's).
-  CornerMatcherOptions matcher;
+  // The corner matcher: CornerPoseMatcherDefaults(), not read from JSON (loop.corner is the
+  // standalone matcher's and the verifier's) except its klt_pyramid_levels (JSON
+  // "klt_pyramid_levels").
+  CornerMatcherOptions matcher = CornerPoseMatcherDefaults();
   // P3P + RANSAC: inlier threshold (px) and sample stream seed.
   double max_reprojection_px = 2.0;
   std::uint64_t seed = 11;

@@ -77,6 +77,17 @@ TEST(CornerLoopPoseOptions, ReadsKnownKeysAndRejectsUnknownOnes) {
   EXPECT_THROW(ReadCornerLoopPoseOptions({{"min_inlier", 30}}, "loop.appearance.corner_pose", "config.json"), InputError);
   EXPECT_THROW(ReadCornerLoopPoseOptions({{"min_inlier_ratio", 2}}, "loop.appearance.corner_pose", "config.json"), InputError);
   EXPECT_EQ(ToJson(ReadCornerLoopPoseOptions(ToJson(options), "p", "x")), ToJson(options));
+  // The matcher's KLT runs on the base level only unless asked otherwise; the rest of the
+  // matcher keeps its own defaults.
+  EXPECT_EQ(options.matcher.klt_pyramid_levels, 0);
+  EXPECT_EQ(options.matcher.klt_warp, CornerMatcherOptions{}.klt_warp);
+  EXPECT_EQ(ReadCornerLoopPoseOptions({{"klt_pyramid_levels", 2}}, "p", "x").matcher.klt_pyramid_levels, 2);
+  try {
+    ReadCornerLoopPoseOptions({{"klt_pyramid_levels", 7}}, "loop.appearance.corner_pose", "config.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.place(), "loop.appearance.corner_pose.klt_pyramid_levels");
+  }
 }
 
 }  // namespace
