@@ -30,7 +30,7 @@ namespace loopbench::loop {
 // gains the right tracks that the coarse levels of a circle's small patch lose: appearance recall
 // at precision 1.0 (320x240) office 0.814 -> 0.818, lobby 0.607 -> 0.617, twin_corridors 0.550 ->
 // 0.557. The standalone matcher keeps two levels: with none it matched 14 % more right corners on
-// Table I's pairs, but more wrong ones too (table1.py's 60 pairs, seeds 0-2: 88.0 % correct
+// Table I's pairs, but more wrong ones too (table1.py's 60 pairs, seeds 0-2: 84.1 % correct
 // against 91.5 %).
 CornerMatcherOptions CornerPoseMatcherDefaults();
 
