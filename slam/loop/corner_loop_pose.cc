@@ -10,6 +10,7 @@ namespace loopbench::loop {
 CornerMatcherOptions CornerPoseMatcherDefaults() {
   CornerMatcherOptions options;
   options.klt_pyramid_levels = 0;
+  options.single_circle_extra_descriptor_pairs = 0;  // as measured (P3P checks the matches)
   return options;
 }
 

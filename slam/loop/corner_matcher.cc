@@ -606,7 +606,12 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   std::vector<int> match_circle, match_corner;
 
   // Steps 2-6: random triples until the trial budget is spent or no triple is left.
-  for (int trial = 0; trial < options_.max_trials && result.descriptor_pairs < options_.max_descriptor_pairs &&
+  // A lone accepted circle pair gets more descriptor pairs to find a second one (see
+  // CornerMatcherOptions::single_circle_extra_descriptor_pairs).
+  auto descriptor_budget = [&] {
+    return options_.max_descriptor_pairs + (result.circles.size() == 1 ? options_.single_circle_extra_descriptor_pairs : 0);
+  };
+  for (int trial = 0; trial < options_.max_trials && result.descriptor_pairs < descriptor_budget() &&
                       static_cast<int>(result.circles.size()) < options_.max_circles;
        ++trial) {
     if (candidates.size() < 3) break;

@@ -71,6 +71,7 @@ void CornerMatcherOptions::Check() const {
   if (min_matches < 0) fail("min_matches", "a count >= 0");
   if (max_trials < 0) fail("max_trials", "a count >= 0");
   if (max_descriptor_pairs < 0) fail("max_descriptor_pairs", "a count >= 0");
+  if (single_circle_extra_descriptor_pairs < 0) fail("single_circle_extra_descriptor_pairs", "a count >= 0");
   if (!(klt_region_scale > 0 && klt_region_scale <= 10)) fail("klt_region_scale", "a factor in (0, 10]");
   if (klt_window_px < 3 || klt_window_px > 63 || klt_window_px % 2 == 0) fail("klt_window_px", "an odd side in [3, 63]");
   if (klt_pyramid_levels < 0 || klt_pyramid_levels > 6) fail("klt_pyramid_levels", "a count in [0, 6]");
@@ -114,6 +115,7 @@ CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, cons
   fields.Read("circle_agreement_fraction", &options.circle_agreement_fraction);
   fields.Read("max_trials", &options.max_trials);
   fields.Read("max_descriptor_pairs", &options.max_descriptor_pairs);
+  fields.Read("single_circle_extra_descriptor_pairs", &options.single_circle_extra_descriptor_pairs);
   fields.Read("klt_region_scale", &options.klt_region_scale);
   fields.Read("klt_window_px", &options.klt_window_px);
   fields.Read("klt_pyramid_levels", &options.klt_pyramid_levels);
@@ -157,6 +159,7 @@ nlohmann::json ToJson(const CornerMatcherOptions& options) {
           {"circle_agreement_fraction", options.circle_agreement_fraction},
           {"max_trials", options.max_trials},
           {"max_descriptor_pairs", options.max_descriptor_pairs},
+          {"single_circle_extra_descriptor_pairs", options.single_circle_extra_descriptor_pairs},
           {"klt_region_scale", options.klt_region_scale},
           {"klt_window_px", options.klt_window_px},
           {"klt_pyramid_levels", options.klt_pyramid_levels},

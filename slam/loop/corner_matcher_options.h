@@ -78,6 +78,14 @@ struct CornerMatcherOptions {
   // part of a trial). Since the third match is searched, most trials that get this far have a
   // consistent triple, and 20 match as many Table I pairs as 150 did at a fifth of the time.
   int max_descriptor_pairs = 20;
+  // When that budget is spent with exactly one circle pair accepted, this many more are allowed
+  // while it stays the only one. A lone pair is where the matcher's wrong results are: one period
+  // off on a brick wall or a book shelf, its tracks and their growth agree with each other and
+  // the fundamental matrix keeps them (table1.py, 60 pairs, seed 1: 304 wrong matches against 730
+  // right from lone pairs, 88 against 2130 where two or more were accepted). A second pair lets
+  // corroboration choose. With 20: over the 60 pairs at seeds 0-2, 85.1-95.6 % correct -> 85.1-98.6
+  // % (2799 -> 2891 correct at seed 0); Table I at seed 0 671 -> 667 correct (98.10 -> 98.09 %).
+  int single_circle_extra_descriptor_pairs = 20;
   // Stop drawing triples after this many accepted circles: growth (below) covers the rest.
   int max_circles = 6;
 

@@ -77,6 +77,9 @@ loop::CornerMatcherOptions VerifierMatcherDefaults() {
   options.corroborate_circles = false;
   options.klt_warp = "similarity";
   options.klt_max_forward_backward_px = 0.5;
+  // Its figures (voting and closing on the office 5 laps) were measured before the lone circle
+  // pair's extra budget; P3P + RANSAC checks its matches anyway.
+  options.single_circle_extra_descriptor_pairs = 0;
   return options;
 }
 

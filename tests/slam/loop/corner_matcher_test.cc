@@ -103,6 +103,27 @@ TEST(CornerMatcher, FewerMatchesThanMinMatchesAreAFailureWithoutMatches) {
   EXPECT_TRUE(CornerMatcher(options).Match(a, a).success);
 }
 
+TEST(CornerMatcher, ALoneCirclePairGetsTheExtraDescriptorBudget) {
+  const cv::Mat a = testing::TexturedImage(320, 240, 7);
+  const cv::Mat b = testing::Warp(a, testing::ViewChange(320, 240, 10, 1.1, 0));
+  CornerMatcherOptions options;
+  // One descriptor pair: on this easy pair it is accepted, and the budget is spent.
+  options.max_descriptor_pairs = 1;
+  options.single_circle_extra_descriptor_pairs = 0;
+  const CornerMatchResult lone = CornerMatcher(options).Match(a, b);
+  ASSERT_EQ(lone.descriptor_pairs, 1);
+  ASSERT_EQ(lone.circles.size() + static_cast<size_t>(lone.uncorroborated_circles), 1u);
+  // With an extra budget the search goes on while the pair is alone, and stops at the second.
+  options.single_circle_extra_descriptor_pairs = 10;
+  const CornerMatchResult more = CornerMatcher(options).Match(a, b);
+  EXPECT_GT(more.descriptor_pairs, 1);
+  EXPECT_LE(more.descriptor_pairs, 11);
+  EXPECT_EQ(more.circles.size() + static_cast<size_t>(more.uncorroborated_circles), 2u);
+  // Two agreeing circle pairs: both kept.
+  EXPECT_EQ(more.circles.size(), 2u);
+  EXPECT_THROW(ReadCornerMatcherOptions({{"single_circle_extra_descriptor_pairs", -1}}, "x"), InputError);
+}
+
 TEST(CornerMatcher, NeverFailsOnDegenerateImages) {
   const CornerMatcher matcher{CornerMatcherOptions{}};
   const cv::Mat flat(240, 320, CV_8UC1, cv::Scalar(128));
