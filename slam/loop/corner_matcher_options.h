@@ -83,8 +83,9 @@ struct CornerMatcherOptions {
   // off on a brick wall or a book shelf, its tracks and their growth agree with each other and
   // the fundamental matrix keeps them (table1.py, 60 pairs, seed 1: 304 wrong matches against 730
   // right from lone pairs, 88 against 2130 where two or more were accepted). A second pair lets
-  // corroboration choose. With 20: over the 60 pairs at seeds 0-2, 85.1-95.6 % correct -> 85.1-98.6
-  // % (2799 -> 2891 correct at seed 0); Table I at seed 0 671 -> 667 correct (98.10 -> 98.09 %).
+  // corroboration choose. With 20, over the 60 pairs at seeds 0-2: 85.1-95.6 % correct ->
+  // 85.1-98.6 % (2799 -> 2891 correct at seed 0); Table I at seed 0: 671 -> 667 correct (98.10 ->
+  // 98.09 %); time 0.194 -> 0.204 of SIFT's.
   int single_circle_extra_descriptor_pairs = 20;
   // Stop drawing triples after this many accepted circles: growth (below) covers the rest.
   int max_circles = 6;
