@@ -29,9 +29,9 @@ namespace loopbench::loop {
 // (klt_pyramid_levels 0) and no extra budget for a lone circle pair (as measured). The P3P below
 // rejects what the base level adds wrong on repeated texture, and it gains the right tracks that
 // the coarse levels of a circle's small patch lose: appearance recall at precision 1.0 (320x240)
-// office 0.814 -> 0.818, lobby 0.607 -> 0.617, twin_corridors 0.550 -> 0.557. The standalone matcher keeps two levels: with none it matched 14 % more right corners on
-// Table I's pairs, but more wrong ones too (table1.py's 60 pairs, seeds 0-2: 84.1 % correct
-// against 91.5 %).
+// office 0.814 -> 0.818, lobby 0.607 -> 0.617, twin_corridors 0.550 -> 0.557. The standalone
+// matcher keeps two levels: with none it matched 14 % more right corners on Table I's pairs, but
+// more wrong ones too (table1.py's 60 pairs, seeds 0-2: 84.1 % correct against 91.5 %).
 CornerMatcherOptions CornerPoseMatcherDefaults();
 
 struct CornerLoopPoseOptions {
