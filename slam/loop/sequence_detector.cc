@@ -190,16 +190,24 @@ std::vector<bool> FindTransitiveLookAlikes(const std::vector<Sequence>& sequence
   auto near = [tolerance](const std::vector<int>& rows, int row) {
     return std::any_of(rows.begin(), rows.end(), [&](int r) { return std::abs(r - row) <= tolerance; });
   };
+  // Per accepted r and look-alike l: the query rows that both take somewhere (the same for every s).
+  std::map<std::pair<size_t, size_t>, std::vector<int>> shared_rows;
+  for (size_t r = 0; r < sequences.size(); ++r) {
+    for (size_t l = 0; l < sequences.size() && accepted[r]; ++l) {
+      if (!look_alike[l]) continue;
+      std::vector<int>& shared = shared_rows[{r, l}];
+      for (const auto& [query, matches] : rows_of[r]) {
+        if (rows_of[l].contains(query)) shared.push_back(query);
+      }
+    }
+  }
   for (size_t s = 0; s < sequences.size(); ++s) {
     if (!accepted[s] || sequences[s].pairs.empty()) continue;
     for (size_t r = 0; r < sequences.size() && !rejected[s]; ++r) {
       if (r == s || !accepted[r] || !(strength(s) < options.look_alike_ratio * strength(r))) continue;
       for (size_t l = 0; l < sequences.size() && !rejected[s]; ++l) {
         if (!look_alike[l]) continue;
-        std::vector<int> shared;  // query rows that both r and l take somewhere
-        for (const auto& [query, matches] : rows_of[r]) {
-          if (rows_of[l].contains(query)) shared.push_back(query);
-        }
+        const std::vector<int>& shared = shared_rows.at({r, l});
         if (shared.empty()) continue;
         int closed = 0;
         for (const auto& [a, b] : sequences[s].pairs) {
@@ -446,7 +454,8 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
   pair_geometry.min_aligned_inliers = std::min(options.geometry.min_aligned_inliers, options.confirmed_min_aligned_inliers);
   auto verify = [&](AppearanceCandidate& c) {
-    if ((c.query_frame - c.match_frame) / images.frame_rate_hz() <= options.min_time_apart_s) {
+    const double apart_s = (c.query_frame - c.match_frame) / images.frame_rate_hz();
+    if (apart_s <= options.min_time_apart_s) {
       // Not a loop by the dataset's definition whatever the geometry says: a temporal neighbour,
       // which counts neither for nor against its sequence (CountEvidence).
       c.verified = c.confirms = c.accepted = false;
@@ -484,7 +493,6 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
         c.message = "view overlap below min_view_overlap";
       }
     }
-    const double apart_s = (c.query_frame - c.match_frame) / images.frame_rate_hz();
     if (c.verified && apart_s < options.near_revisit_s && c.query_from_match.translation.norm() <= options.near_min_displacement_m) {
       c.verified = false;
       c.near_neighbour = true;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +11,7 @@
 #include "slam/features/harris.h"
 #include "slam/io/error.h"
 #include "tests/slam/features/stereo_texture.h"
+#include "tests/testing/middlebury.h"
 #include "tests/testing/paths.h"
 
 namespace loopbench::features {
@@ -140,41 +142,29 @@ TEST(KltStereo, OptionsRoundTripAndRejectBadValues) {
 
 // Middlebury 2001-2003 pairs (../shared/data): bad-2 = fraction of matched Harris corners whose
 // disparity is more than 2 px from the ground truth (unknown ground truth excluded).
-struct MiddleburyPair {
-  const char* name;
-  const char* left;
-  const char* right;
-  const char* truth;
-  double scale;
-};
-
 TEST(KltStereo, MiddleburyBad2) {
   const auto root = testing::SharedDataDir() / "middlebury-2001-2003";
   if (!std::filesystem::exists(root)) GTEST_SKIP() << "no Middlebury data at " << root;
-  const MiddleburyPair pairs[] = {{"tsukuba", "im3.png", "im4.png", "disp3.pgm", 16},
-                                  {"venus", "im2.png", "im6.png", "disp2.pgm", 8},
-                                  {"teddy", "im2.png", "im6.png", "disp2.png", 4},
-                                  {"cones", "im2.png", "im6.png", "disp2.png", 4}};
   for (const char* method : {"klt1d", "klt2d", "ncc"}) {
     int total_bad = 0, total_matched = 0, total_corners = 0;
-    for (const auto& pair : pairs) {
-      const auto folder = root / pair.name;
+    for (const testing::MiddleburyPair& pair : testing::Middlebury2001To2003()) {
+      const auto folder = testing::SharedDataDir() / pair.folder;
       const cv::Mat left = cv::imread((folder / pair.left).string(), cv::IMREAD_GRAYSCALE);
       const cv::Mat right = cv::imread((folder / pair.right).string(), cv::IMREAD_GRAYSCALE);
-      const cv::Mat truth = cv::imread((folder / pair.truth).string(), cv::IMREAD_GRAYSCALE);
-      ASSERT_FALSE(left.empty() || right.empty() || truth.empty()) << folder;
+      const cv::Mat truth_px = testing::ReadMiddleburyDisparityPx(pair);
+      ASSERT_FALSE(left.empty() || right.empty() || truth_px.empty()) << folder;
       StereoMatchOptions options;
       options.method = method;
       options.max_disparity_px = 80;
       const auto corners = DetectHarrisCorners(left, HarrisOptions{});
       int bad = 0, matched = 0;
       for (const auto& m : MatchStereo(left, right, corners, options)) {
-        const int t = truth.at<std::uint8_t>(static_cast<int>(m.left_px.y), static_cast<int>(m.left_px.x));
-        if (!m.valid || t == 0) continue;
+        const float truth = truth_px.at<float>(static_cast<int>(m.left_px.y), static_cast<int>(m.left_px.x));
+        if (!m.valid || std::isnan(truth)) continue;
         ++matched;
-        bad += std::abs(m.disparity_px - t / pair.scale) > 2.0;
+        bad += std::abs(m.disparity_px - truth) > 2.0;
       }
-      std::printf("middlebury %-8s %-6s corners %4zu matched %4d bad-2 %.3f\n", pair.name, method, corners.size(),
+      std::printf("middlebury %-30s %-6s corners %4zu matched %4d bad-2 %.3f\n", pair.folder.c_str(), method, corners.size(),
                   matched, matched ? static_cast<double>(bad) / matched : 1.0);
       total_bad += bad;
       total_matched += matched;

@@ -12,15 +12,11 @@
 #include <vector>
 
 #include "slam/loop/corner_matcher.h"
+#include "tests/testing/middlebury.h"
 #include "tests/testing/paths.h"
 
 namespace loopbench::loop {
 namespace {
-
-struct MiddleburyPair {
-  std::string folder, left, right, disparity;
-  double scale;  // disparity = stored value / scale; 0 = unknown
-};
 
 TEST(CornerMatcherRealPhotos, MiddleburyStereoPairsAreMatchedAtLeast90PercentCorrectAt2Px) {
   const std::filesystem::path root = testing::SharedDataDir();
@@ -28,34 +24,28 @@ TEST(CornerMatcherRealPhotos, MiddleburyStereoPairsAreMatchedAtLeast90PercentCor
   // Measured when this test was written, at 2 px (corner / SIFT): tsukuba 95.4 / 91.4 %, venus
   // 99.3 / 91.4 %, teddy 96.0 / 86.2 %, cones 93.1 / 91.2 %, Cloth3 99.8 / 95.8 %, Reindeer 97.3 /
   // 87.0 %, Wood2 97.9 / 84.5 %.
-  const std::vector<MiddleburyPair> pairs = {
-      {"middlebury-2001-2003/tsukuba", "im3.png", "im4.png", "disp3.pgm", 16},
-      {"middlebury-2001-2003/venus", "im2.png", "im6.png", "disp2.pgm", 8},
-      {"middlebury-2001-2003/teddy", "im2.png", "im6.png", "disp2.png", 4},
-      {"middlebury-2001-2003/cones", "im2.png", "im6.png", "disp2.png", 4},
-      {"middlebury-sgm-repo/Cloth3", "view1.png", "view5.png", "disp1.png", 2},
-      {"middlebury-sgm-repo/Reindeer", "view1.png", "view5.png", "disp1.png", 2},
-      {"middlebury-sgm-repo/Wood2", "view1.png", "view5.png", "disp1.png", 2}};
+  std::vector<testing::MiddleburyPair> pairs = testing::Middlebury2001To2003();
+  for (testing::MiddleburyPair& pair : testing::MiddleburySgmRepo()) pairs.push_back(std::move(pair));
   const CornerMatcher matcher{CornerMatcherOptions{}};
   int total_scored = 0, total_correct = 0;
-  for (const MiddleburyPair& pair : pairs) {
+  for (const testing::MiddleburyPair& pair : pairs) {
     const std::filesystem::path folder = root / pair.folder;
     if (!std::filesystem::exists(folder)) continue;
     // Colour as stored: the matcher converts.
     const cv::Mat left = cv::imread((folder / pair.left).string(), cv::IMREAD_UNCHANGED);
     const cv::Mat right = cv::imread((folder / pair.right).string(), cv::IMREAD_UNCHANGED);
-    const cv::Mat disparity = cv::imread((folder / pair.disparity).string(), cv::IMREAD_UNCHANGED);
-    ASSERT_FALSE(left.empty() || right.empty() || disparity.empty()) << folder;
+    const cv::Mat disparity_px = testing::ReadMiddleburyDisparityPx(pair);
+    ASSERT_FALSE(left.empty() || right.empty() || disparity_px.empty()) << folder;
     const CornerMatchResult result = matcher.Match(left, right);
     ASSERT_TRUE(result.success) << pair.folder << ": " << result.message;
     int scored = 0, correct = 0;
     for (const PointMatch& m : result.matches) {
       const int x = cvRound(m.a.x), y = cvRound(m.a.y);
-      const double stored = disparity.depth() == CV_16U ? disparity.at<ushort>(y, x) : disparity.at<uchar>(y, x);
-      if (stored == 0) continue;  // unknown (occluded)
+      const float truth = disparity_px.at<float>(y, x);
+      if (std::isnan(truth)) continue;  // unknown (occluded)
       ++scored;
       // Rectified: the right-image point is at x - d on the same row.
-      correct += std::hypot(m.b.x - (m.a.x - stored / pair.scale), m.b.y - m.a.y) <= 2.0;
+      correct += std::hypot(m.b.x - (m.a.x - truth), m.b.y - m.a.y) <= 2.0;
     }
     ASSERT_GE(scored, 50) << pair.folder;
     const double rate = static_cast<double>(correct) / scored;

@@ -17,12 +17,7 @@ constexpr int kWidth = 64, kHeight = 48;
 io::Dataset WriteDataset(const std::filesystem::path& folder) {
   io::DatasetInfo info;
   info.generator = {{"tool", "test"}};
-  info.rig.camera.width_px = kWidth;
-  info.rig.camera.height_px = kHeight;
-  info.rig.camera.fx_px = 50;
-  info.rig.camera.fy_px = 40;
-  info.rig.camera.cx_px = 31.5;
-  info.rig.camera.cy_px = 23.5;
+  info.rig.camera = {.width_px = kWidth, .height_px = kHeight, .fx_px = 50, .fy_px = 40, .cx_px = 31.5, .cy_px = 23.5};
   info.rig.baseline_m = 0.12;
   info.frame_rate_hz = 10;
   info.num_frames = 2;
