@@ -23,6 +23,12 @@ struct RenderOptions {
   double lightmap_spacing_m = 0.05;
   int tile_size_px = 16;   // square tiles rendered as one task; a multiple of 4 (4x4 ray packets)
   int threads = 0;         // worker threads; 0 = all cores. Output is identical for any value
+  // Render luminance (0.2126 R + 0.7152 G + 0.0722 B, one channel) instead of linear RGB, so
+  // that shading reads and writes one channel (and the texture's grey copy: Texture::SampleGrey),
+  // when the scene's lights and ambient term are grey (with coloured lighting the renderer
+  // keeps RGB and the sensor takes the luminance). Not a JSON key: the render and bench
+  // commands set it from the sensor's output (!sensor.rgb).
+  bool grey_radiance = false;
   void Check() const;      // InputError naming the field, source "render options"
 };
 

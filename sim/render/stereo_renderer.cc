@@ -55,6 +55,10 @@ struct Shader {
   bool mipmapping = true;
   // Non-null: direct light from the baked lightmaps (shadows off, exact_lighting off).
   const Lightmaps* lightmaps = nullptr;
+  // Grey radiance (StereoRenderer::grey_radiance()): only channel 0 of a sum is written, the
+  // albedo's luminance (Texture::SampleGrey) times the irradiance's channel 0, which is every
+  // channel when the lighting is grey; background[0] holds the background's luminance.
+  bool grey = false;
 };
 
 // The cubic of FastLog2 and its SIMD twins, ((c3 m - c2) m + c1) m - c0 for the mantissa m in
@@ -129,9 +133,12 @@ struct FieldGather {
 // structure-of-arrays hit data. Each half packet is shaded once per distinct mesh among its hit
 // lanes (usually one): the lanes of other meshes borrow a hit of this mesh so that every lane
 // computes valid values, and only this mesh's lanes keep the result. Lane by lane the same
-// operations in the same order as ShadePacket(), so the same bits.
+// operations in the same order as ShadePacket(), so the same bits. kGrey: shader.grey (channel
+// 0 only).
+template <bool kGrey>
 void ShadeBakedPacketAvx2(const Shader& shader, const RTCRayHit16& packet, const int* valid,
                           float footprint_per_depth, float (*sum)[kPacketSize]) {
+  constexpr int kChannels = kGrey ? 1 : 3;
   const RTCRay16& ray = packet.ray;
   const RTCHit16& hit = packet.hit;
   static_assert(sizeof(TriangleShading) == 10 * sizeof(float), "TriangleShading: 10 packed floats");
@@ -159,7 +166,7 @@ void ShadeBakedPacketAvx2(const Shader& shader, const RTCRayHit16& packet, const
     const int misses = _mm256_movemask_ps(_mm256_castsi256_ps(lane_valid)) & ~remaining;
     for (int k = 0; k < 8; ++k) {
       if ((misses >> k) & 1) {
-        for (int c = 0; c < 3; ++c) sum[c][h + k] += shader.background[c];
+        for (int c = 0; c < kChannels; ++c) sum[c][h + k] += shader.background[c];
       }
     }
     __m256 result[3] = {zero, zero, zero};
@@ -198,7 +205,16 @@ void ShadeBakedPacketAvx2(const Shader& shader, const RTCRayHit16& packet, const
       __m256 lod = zero;
       if (shader.mipmapping) lod = _mm256_and_ps(_mm256_cmp_ps(texels, zero, _CMP_GT_OQ), FastLog2x8(texels));
       __m256 albedo[3];
-      if (!texture->Sample8(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2])) {
+      if constexpr (kGrey) {
+        if (!texture->SampleGrey8(tex_u, tex_v, lod, &albedo[0])) {
+          alignas(32) float uu[8], vv[8], ll[8], grey[8];
+          _mm256_store_ps(uu, tex_u);
+          _mm256_store_ps(vv, tex_v);
+          _mm256_store_ps(ll, lod);
+          for (int k = 0; k < 8; ++k) grey[k] = texture->SampleGrey(uu[k], vv[k], ll[k]);
+          albedo[0] = _mm256_load_ps(grey);
+        }
+      } else if (!texture->Sample8(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2])) {
         alignas(32) float uu[8], vv[8], ll[8], rgb[3][8];
         _mm256_store_ps(uu, tex_u);
         _mm256_store_ps(vv, tex_v);
@@ -245,13 +261,13 @@ void ShadeBakedPacketAvx2(const Shader& shader, const RTCRayHit16& packet, const
       }
       _MM_TRANSPOSE4_PS(e4[0], e4[1], e4[2], e4[3]);
       _MM_TRANSPOSE4_PS(e4[4], e4[5], e4[6], e4[7]);
-      for (int c = 0; c < 3; ++c) {
+      for (int c = 0; c < kChannels; ++c) {
         const __m256 e = _mm256_set_m128(e4[4 + c], e4[c]);
         result[c] = _mm256_blendv_ps(result[c], _mm256_mul_ps(albedo[c], e), mine);
       }
     }
     // Lanes without a textured hit add +0, which leaves the sum's bits unchanged.
-    for (int c = 0; c < 3; ++c) _mm256_store_ps(sum[c] + h, _mm256_add_ps(_mm256_load_ps(sum[c] + h), result[c]));
+    for (int c = 0; c < kChannels; ++c) _mm256_store_ps(sum[c] + h, _mm256_add_ps(_mm256_load_ps(sum[c] + h), result[c]));
   }
 }
 #endif
@@ -293,9 +309,11 @@ struct DistinctGather {
 
 // ShadeBakedPacketAvx2() on all sixteen lanes at once: lane by lane the same operations in
 // the same order (so the same bits as ShadePacket()), with the lightmap cells fetched once per
-// distinct cell among the lanes instead of once per lane.
+// distinct cell among the lanes instead of once per lane. kGrey: shader.grey (one channel).
+template <bool kGrey>
 void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, const int* valid,
                             float footprint_per_depth, float (*sum)[kPacketSize]) {
+  constexpr int kChannels = kGrey ? 1 : 3;
   const RTCRay16& ray = packet.ray;
   const RTCHit16& hit = packet.hit;
   static_assert(sizeof(TriangleShading) == 10 * sizeof(float), "TriangleShading: 10 packed floats");
@@ -319,7 +337,7 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
       _mm512_mask_cmpneq_epi32_mask(lane_valid, geom16, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
   const __mmask16 misses = lane_valid & static_cast<__mmask16>(~is_hit);
   __m512 total[3];
-  for (int c = 0; c < 3; ++c) {
+  for (int c = 0; c < kChannels; ++c) {
     total[c] = _mm512_loadu_ps(sum[c]);
     total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
   }
@@ -357,7 +375,11 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
     __m512 lod = zero;
     if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
     __m512 albedo[3];
-    texture->Sample16(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2]);
+    if constexpr (kGrey) {
+      albedo[0] = texture->SampleGrey16(tex_u, tex_v, lod);
+    } else {
+      texture->Sample16(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2]);
+    }
 
     // Lightmap: bilinear on the side the ray sees, ambient where that side has no grid.
     const DistinctGather<6> map(reinterpret_cast<const float*>(shader.lightmaps->mesh(static_cast<int>(geom))),
@@ -375,7 +397,7 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
     // The four samples of each lane's cell, per channel: broadcast once per distinct cell.
     __m512 corner[4][3];
     for (int k = 0; k < 4; ++k) {
-      for (int c = 0; c < 3; ++c) corner[k][c] = _mm512_set1_ps((&ambient.r)[c]);
+      for (int c = 0; c < kChannels; ++c) corner[k][c] = _mm512_set1_ps((&ambient.r)[c]);
     }
     __mmask16 todo = with_grid;
     while (todo != 0) {
@@ -389,10 +411,12 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
       const float* row1 = row0 + 4 * static_cast<std::ptrdiff_t>(first_row);
       const float* samples[4] = {row0, row0 + 4, row1, row1 + 4};
       for (int k = 0; k < 4; ++k) {
-        for (int c = 0; c < 3; ++c) corner[k][c] = _mm512_mask_mov_ps(corner[k][c], same, _mm512_set1_ps(samples[k][c]));
+        for (int c = 0; c < kChannels; ++c) {
+          corner[k][c] = _mm512_mask_mov_ps(corner[k][c], same, _mm512_set1_ps(samples[k][c]));
+        }
       }
     }
-    for (int c = 0; c < 3; ++c) {
+    for (int c = 0; c < kChannels; ++c) {
       const __m512 top = _mm512_add_ps(corner[0][c], _mm512_mul_ps(_mm512_sub_ps(corner[1][c], corner[0][c]), tx));
       const __m512 bottom = _mm512_add_ps(corner[2][c], _mm512_mul_ps(_mm512_sub_ps(corner[3][c], corner[2][c]), tx));
       __m512 e = _mm512_add_ps(top, _mm512_mul_ps(_mm512_sub_ps(bottom, top), ty));
@@ -401,7 +425,23 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
     }
   }
   // Lanes without a textured hit add +0, which leaves the sum's bits unchanged.
-  for (int c = 0; c < 3; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(total[c], result[c]));
+  for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(total[c], result[c]));
+}
+
+// StoreBlock() of grey radiance (channel 0 of the sum): per row four floats and four depths.
+void StoreGreyBlock(const float* sum, const float* depth, const int* valid, float inv_count, int bx, int by,
+                    RenderedView* view, bool with_depth) {
+  const __m512 grey = _mm512_mul_ps(_mm512_loadu_ps(sum), _mm512_set1_ps(inv_count));
+  alignas(64) float scaled[kPacketSize];
+  _mm512_store_ps(scaled, grey);
+  const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
+  for (int row = 0; row < kPacketSide; ++row) {
+    const __mmask8 row_valid = static_cast<__mmask8>((lane_valid >> (kPacketSide * row)) & 0xFu);
+    if (row_valid == 0) continue;
+    const int p = kPacketSide * row;
+    _mm_mask_storeu_ps(view->radiance.ptr<float>(by + row) + bx, row_valid, _mm_load_ps(scaled + p));
+    if (with_depth) _mm_mask_storeu_ps(view->depth_m.ptr<float>(by + row) + bx, row_valid, _mm_loadu_ps(depth + p));
+  }
 }
 
 // The 4x4 block's radiance (sum times inv_count) and depth into the image rows: per row four
@@ -444,12 +484,20 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
                  float (*sum)[kPacketSize]) {
 #if defined(LOOPBENCH_SIM_AVX512)
   if (shader.lightmaps != nullptr) {
-    ShadeBakedPacketAvx512(shader, packet, valid, footprint_per_depth, sum);
+    if (shader.grey) {
+      ShadeBakedPacketAvx512<true>(shader, packet, valid, footprint_per_depth, sum);
+    } else {
+      ShadeBakedPacketAvx512<false>(shader, packet, valid, footprint_per_depth, sum);
+    }
     return;
   }
 #elif defined(__AVX2__)
   if (shader.lightmaps != nullptr) {
-    ShadeBakedPacketAvx2(shader, packet, valid, footprint_per_depth, sum);
+    if (shader.grey) {
+      ShadeBakedPacketAvx2<true>(shader, packet, valid, footprint_per_depth, sum);
+    } else {
+      ShadeBakedPacketAvx2<false>(shader, packet, valid, footprint_per_depth, sum);
+    }
     return;
   }
 #endif
@@ -480,7 +528,7 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
     textures[i] = is_hit ? mesh->albedo : nullptr;
     if (shader.lightmaps != nullptr) lightmaps[i] = is_hit ? shader.lightmaps->mesh(static_cast<int>(hit.geomID[i])) : nullptr;
     if (valid[i] != 0 && !is_hit) {
-      for (int c = 0; c < 3; ++c) sum[c][i] += shader.background[c];
+      for (int c = 0; c < (shader.grey ? 1 : 3); ++c) sum[c][i] += shader.background[c];
     }
   }
   if (!any_hit) return;
@@ -537,7 +585,10 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
       if (lit[i] != 0) shader.lightmaps->Prefetch(lightmaps[i][hit.primID[i]], back[i], hit.u[i], hit.v[i]);
     }
   }
-  for (int i = 0; i < kPacketSize; i += 4) {
+  for (int i = 0; shader.grey && i < kPacketSize; ++i) {
+    alb_r[i] = textures[i] != nullptr ? textures[i]->SampleGrey(tex_u[i], tex_v[i], lod[i]) : 0.0f;
+  }
+  for (int i = 0; !shader.grey && i < kPacketSize; i += 4) {
     const Texture* texture = textures[i];
     if (texture != nullptr && textures[i + 1] == texture && textures[i + 2] == texture && textures[i + 3] == texture) {
       // A row of the 4x4 block on one material: four samples at once.
@@ -563,6 +614,7 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
       const TriangleLightmap& map = lightmaps[i][hit.primID[i]];
       const LightmapTexel e = shader.lightmaps->Fetch(map, back[i], hit.u[i], hit.v[i]);
       sum[0][i] += alb_r[i] * e.r;
+      if (shader.grey) continue;
       sum[1][i] += alb_g[i] * e.g;
       sum[2][i] += alb_b[i] * e.b;
     }
@@ -626,6 +678,7 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
   for (int i = 0; i < kPacketSize; ++i) {
     if (lit[i] == 0) continue;
     sum[0][i] += alb_r[i] * irr_r[i];
+    if (shader.grey) continue;
     sum[1][i] += alb_g[i] * irr_g[i];
     sum[2][i] += alb_b[i] * irr_b[i];
   }
@@ -671,7 +724,19 @@ StereoRenderer::StereoRenderer(const Scene& scene, const geometry::StereoRig& ri
   shader.background[2] = scene.background.b;
   shader.shadows = options_.shadows;
   shader.mipmapping = options_.mipmapping;
+  // Grey radiance is the luminance of the colour render only when every light and the ambient
+  // term are grey: then the irradiance is grey, and luminance(albedo * E) = luminance(albedo) E.
+  auto is_grey = [](const Rgb& c) { return c.r == c.g && c.g == c.b; };
+  bool grey_lighting = is_grey(scene.ambient);
+  for (const PointLight& light : scene.lights) grey_lighting = grey_lighting && is_grey(light.intensity);
+  shader.grey = options_.grey_radiance && grey_lighting;
+  if (shader.grey) {
+    // Rec. 709 weights, as Texture::SampleGrey and the sensor model.
+    shader.background[0] = 0.2126f * scene.background.r + 0.7152f * scene.background.g + 0.0722f * scene.background.b;
+  }
 }
+
+bool StereoRenderer::grey_radiance() const { return impl_->shader.grey; }
 
 StereoRenderer::~StereoRenderer() = default;
 
@@ -730,7 +795,8 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
     for (const geometry::Rigid3d& pose : job.world_from_cam_samples) setup.cameras.emplace_back(camera, pose);
     setup.with_depth = job.with_depth;
     setup.view = job.out;
-    setup.view->radiance.create(height, width, CV_32FC3);  // a no-op when the buffer fits already
+    // A no-op when the buffer fits already.
+    setup.view->radiance.create(height, width, impl_->shader.grey ? CV_32FC1 : CV_32FC3);
     if (job.with_depth) {
       setup.view->depth_m.create(height, width, CV_32FC1);
     } else {
@@ -786,14 +852,19 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
           }
         }
 #if defined(LOOPBENCH_SIM_AVX512)
-        StoreBlock(sum, depth, valid, inv_count, bx, by, &view, with_depth);
+        if (shader.grey) {
+          StoreGreyBlock(sum[0], depth, valid, inv_count, bx, by, &view, with_depth);
+        } else {
+          StoreBlock(sum, depth, valid, inv_count, bx, by, &view, with_depth);
+        }
 #else
+        const int channels = shader.grey ? 1 : 3;
         for (int i = 0; i < kPacketSize; ++i) {
           if (valid[i] == 0) continue;
           const int x = bx + i % kPacketSide;
           const int y = by + i / kPacketSide;
-          float* out = view.radiance.ptr<float>(y) + 3 * x;
-          for (int c = 0; c < 3; ++c) out[c] = sum[c][i] * inv_count;
+          float* out = view.radiance.ptr<float>(y) + channels * x;
+          for (int c = 0; c < channels; ++c) out[c] = sum[c][i] * inv_count;
           if (with_depth) view.depth_m.ptr<float>(y)[x] = depth[i];
         }
 #endif

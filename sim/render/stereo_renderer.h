@@ -17,7 +17,9 @@ namespace loopbench::sim {
 class EmbreeScene;
 
 struct RenderedView {
-  cv::Mat radiance;  // CV_32FC3, linear, channels in R, G, B order
+  // Linear: CV_32FC3 in R, G, B order, or CV_32FC1 luminance when the renderer's
+  // grey_radiance() is true.
+  cv::Mat radiance;
   cv::Mat depth_m;   // CV_32FC1 z-depth of the pixel-centre ray, +inf where no surface; may be empty (see below)
 };
 
@@ -29,6 +31,10 @@ class StereoRenderer {
   StereoRenderer(const Scene& scene, const geometry::StereoRig& rig, RenderOptions options);
   ~StereoRenderer();
   StereoRenderer(const StereoRenderer&) = delete;
+
+  // True when views carry grey radiance (CV_32FC1): options.grey_radiance was asked for and
+  // the scene's lighting is grey (see RenderOptions::grey_radiance).
+  bool grey_radiance() const;
   StereoRenderer& operator=(const StereoRenderer&) = delete;
 
   // One camera view; world_from_cam is that camera's pose (x right, y down, z forward).

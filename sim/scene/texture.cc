@@ -27,6 +27,13 @@ int Wrap(int i, int n) {
   return m < 0 ? m + n : m;
 }
 
+// The luminance of linear RGB (Rec. 709 weights, as the sensor model's grey) of the channels
+// clamped to [0, 1] like Encode() clamps them.
+float Luminance(const Rgb& t) {
+  auto clamp01 = [](float x) { return x > 0 ? (x < 1 ? x : 1.0f) : 0.0f; };  // NaN -> 0
+  return 0.2126f * clamp01(t.r) + 0.7152f * clamp01(t.g) + 0.0722f * clamp01(t.b);
+}
+
 Rgb Lerp(const Rgb& a, const Rgb& b, float t) {
   return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
 }
@@ -91,10 +98,23 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
       texels_.push_back(static_cast<std::uint32_t>(Encode(t.r)) | static_cast<std::uint32_t>(Encode(t.g)) << 8 |
                         static_cast<std::uint32_t>(Encode(t.b)) << 16);
     }
+    level.grey_offset = grey_pairs_.size();
+    level.grey_stride = 2 * (w + 1);
+    std::vector<std::uint8_t> grey(level_texels.size());
+    for (std::size_t k = 0; k < grey.size(); ++k) grey[k] = Encode(Luminance(level_texels[k]));
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row0 = grey.data() + static_cast<std::size_t>(y) * w;
+      const std::uint8_t* row1 = grey.data() + static_cast<std::size_t>((y + 1) % h) * w;
+      for (int x = 0; x <= w; ++x) {
+        grey_pairs_.push_back(row0[x % w]);
+        grey_pairs_.push_back(row1[x % w]);
+      }
+    }
     levels_.push_back(level);
   };
   auto fill_table = [this] {
-    table_.complete = levels_.size() <= kMaxTableLevels && texels_.size() - base_ <= 0x7FFFFFFFu;
+    table_.complete = levels_.size() <= kMaxTableLevels && texels_.size() - base_ <= 0x7FFFFFFFu &&
+                      grey_pairs_.size() <= 0x7FFFFFFFu;
     if (!table_.complete) return;
     for (std::size_t k = 0; k < levels_.size(); ++k) {
       const Level& level = levels_[k];
@@ -104,6 +124,8 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
       table_.mask_y[k] = static_cast<std::int32_t>(level.mask_y);
       table_.width_shift[k] = level.width_shift;
       table_.offset[k] = static_cast<std::int32_t>(level.offset);
+      table_.grey_offset[k] = static_cast<std::int32_t>(level.grey_offset);
+      table_.grey_stride[k] = level.grey_stride;
     }
   };
   // 2^30 / the largest level side: u * width stays within int on every level (see Reduce).
@@ -184,6 +206,26 @@ void Texture::SampleMany(const float* u, const float* v, const float* lod, int n
     g[k] = texel.g;
     b[k] = texel.b;
   }
+}
+
+void Texture::SampleGreyMany(const float* u, const float* v, const float* lod, int n, float* grey) const {
+  int k = 0;
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  for (; k + 16 <= n; k += 16) {
+    _mm512_storeu_ps(grey + k, SampleGrey16(_mm512_loadu_ps(u + k), _mm512_loadu_ps(v + k), _mm512_loadu_ps(lod + k)));
+  }
+#endif
+#if defined(__AVX2__)
+  for (; k + 8 <= n; k += 8) {
+    __m256 grey8;
+    if (!SampleGrey8(_mm256_loadu_ps(u + k), _mm256_loadu_ps(v + k), _mm256_loadu_ps(lod + k), &grey8)) {
+      for (int i = k; i < k + 8; ++i) grey[i] = SampleGrey(u[i], v[i], lod[i]);
+      continue;
+    }
+    _mm256_storeu_ps(grey + k, grey8);
+  }
+#endif
+  for (; k < n; ++k) grey[k] = SampleGrey(u[k], v[k], lod[k]);
 }
 
 Rgb Texture::Texel(int level_index, int x, int y) const {

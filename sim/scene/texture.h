@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -69,6 +70,25 @@ class Texture {
       texel = Lerp(SampleLevel(levels_[level], u, v), SampleLevel(levels_[level + 1], u, v), t);
     }
     return ToRgb(texel);
+  }
+
+  // The luminance 0.2126 R + 0.7152 G + 0.0722 B of Sample(u, v, lod), for grey rendering: the
+  // same trilinear filter on a grey copy of the chain (the luminance of each level's clamped
+  // channels, encoded like them), so it differs from the luminance of Sample() by one rounding
+  // of the grey code (QuantisationBound of the luminance) and not by the colour codes' rounding.
+  // Its texels are stored in pairs of rows (see grey_pairs_), so that one 4-byte load holds the
+  // whole bilinear footprint of a sample on a level: a quarter of the colour path's loads.
+  float SampleGrey(float u, float v, float lod) const {
+    if (!std::isfinite(u) || !std::isfinite(v)) return Decode(grey_pairs_[0]);  // texel (0, 0), like Sample()
+    Reduce(&u, &v);
+    const int last = static_cast<int>(levels_.size()) - 1;
+    if (!(lod > 0)) return SampleGreyLevel(levels_[0], u, v);  // also catches NaN lod
+    if (lod >= static_cast<float>(last)) return SampleGreyLevel(levels_[last], u, v);
+    const int level = static_cast<int>(lod);  // lod > 0: truncation is floor
+    const float t = lod - static_cast<float>(level);
+    const float fine = SampleGreyLevel(levels_[level], u, v);
+    const float coarse = SampleGreyLevel(levels_[level + 1], u, v);
+    return fine + (coarse - fine) * t;
   }
 
   // Sample() at four points of this texture, into r, g, b (4 each): with SIMD across the points
@@ -133,6 +153,44 @@ class Texture {
     *b = out.c[2];
     return true;
   }
+
+  // SampleGrey() at eight points when all eight read the same mip levels and need no Reduce()
+  // (as Sample8()): writes grey with exactly the bits of SampleGrey() and returns true, else
+  // returns false and writes nothing.
+  bool SampleGrey8(__m256 u, __m256 v, __m256 lod, __m256* grey) const {
+    const __m256 limit = _mm256_set1_ps(max_repeats_);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+    const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(u, abs_mask), limit, _CMP_LT_OQ),
+                                        _mm256_cmp_ps(_mm256_and_ps(v, abs_mask), limit, _CMP_LT_OQ));
+    if (_mm256_movemask_ps(inside) != 0xFF) return false;
+    const int last = static_cast<int>(levels_.size()) - 1;
+    const int positive_bits = _mm256_movemask_ps(_mm256_cmp_ps(lod, _mm256_setzero_ps(), _CMP_GT_OQ));
+    int level;
+    if (positive_bits == 0) {
+      level = -1;  // level 0 alone
+    } else if (positive_bits != 0xFF) {
+      return false;
+    } else {
+      const int last_bits = _mm256_movemask_ps(_mm256_cmp_ps(lod, _mm256_set1_ps(static_cast<float>(last)), _CMP_GE_OQ));
+      if (last_bits == 0xFF) {
+        level = last;
+      } else if (last_bits != 0) {
+        return false;
+      } else {
+        const __m256i floor = _mm256_cvttps_epi32(lod);  // lod > 0: truncation is floor
+        level = _mm256_cvtsi256_si32(floor);
+        if (_mm256_movemask_epi8(_mm256_cmpeq_epi32(floor, _mm256_set1_epi32(level))) != -1) return false;
+      }
+    }
+    if (level < 0 || level == last) {
+      *grey = SampleGreyLevel8(levels_[level < 0 ? 0 : last], u, v);
+    } else {
+      const __m256 t = _mm256_sub_ps(lod, _mm256_set1_ps(static_cast<float>(level)));
+      const __m256 fine = SampleGreyLevel8(levels_[level], u, v);
+      *grey = Lerp8(fine, SampleGreyLevel8(levels_[level + 1], u, v), t);
+    }
+    return true;
+  }
 #endif
 
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
@@ -172,6 +230,27 @@ class Texture {
     *g = _mm512_mask_blend_ps(blended, a.c[1], Lerp16(a.c[1], c.c[1], t));
     *b = _mm512_mask_blend_ps(blended, a.c[2], Lerp16(a.c[2], c.c[2], t));
   }
+
+  // SampleGrey() at sixteen points, each on its own mip levels: exactly the bits of SampleGrey()
+  // in every lane (the lanes needing Reduce() or not finite go through SampleGrey() itself).
+  __m512 SampleGrey16(__m512 u, __m512 v, __m512 lod) const {
+    const __m512 limit = _mm512_set1_ps(max_repeats_);
+    const __mmask16 inside = _mm512_cmp_ps_mask(_mm512_abs_ps(u), limit, _CMP_LT_OQ) &
+                             _mm512_cmp_ps_mask(_mm512_abs_ps(v), limit, _CMP_LT_OQ);
+    if (inside != 0xFFFF || !table_.complete) return SampleGrey16Slow(u, v, lod);
+    const int last = static_cast<int>(levels_.size()) - 1;
+    const __mmask16 positive = _mm512_cmp_ps_mask(lod, _mm512_setzero_ps(), _CMP_GT_OQ);
+    const __mmask16 at_last = _mm512_cmp_ps_mask(lod, _mm512_set1_ps(static_cast<float>(last)), _CMP_GE_OQ);
+    const __mmask16 blended = positive & static_cast<__mmask16>(~at_last);
+    const __m512i last_i = _mm512_set1_epi32(last);
+    __m512i fine = _mm512_maskz_mov_epi32(positive, last_i);  // 0 or last where not blended
+    fine = _mm512_mask_cvttps_epi32(fine, blended, lod);       // lod > 0: truncation is floor
+    const __m512 t = _mm512_sub_ps(lod, _mm512_cvtepi32_ps(fine));
+    const __m512 a = SampleGreyLevel16(fine, u, v);
+    if (blended == 0) return a;
+    const __m512i coarse = _mm512_min_epi32(_mm512_add_epi32(fine, _mm512_set1_epi32(1)), last_i);
+    return _mm512_mask_blend_ps(blended, a, Lerp16(a, SampleGreyLevel16(coarse, u, v), t));
+  }
 #endif
 
   // Starts loading the texels Sample(u, v, lod) will read (both levels) without waiting for
@@ -191,6 +270,9 @@ class Texture {
   // the rest), so that tests compiled without them can check those paths against Sample() bit
   // for bit.
   void SampleMany(const float* u, const float* v, const float* lod, int n, float* r, float* g, float* b) const;
+  // SampleGrey() at n points into grey (n values), through SampleGrey16() in AVX-512 builds and
+  // SampleGrey8() in AVX2 builds (tests check them against SampleGrey() bit for bit).
+  void SampleGreyMany(const float* u, const float* v, const float* lod, int n, float* grey) const;
   // True if this build has Sample8() (the sim targets were compiled with AVX2).
   static bool HasSample8();
   // True if this build has Sample16() (the sim targets were compiled with AVX-512).
@@ -249,6 +331,8 @@ class Texture {
     std::uint32_t mask_x = 0, mask_y = 0;  // width - 1, height - 1
     float width_f = 0, height_f = 0;
     std::size_t offset = 0;  // of the level's texel (0, 0) in texels_, from base_; row-major
+    std::size_t grey_offset = 0;  // of the level's first byte in grey_pairs_
+    int grey_stride = 0;          // bytes from one row's pairs to the next's: 2 (width + 1)
   };
 
   // Bilinear within one level. Every level is a power of two, so wrapping is a mask on the
@@ -269,6 +353,23 @@ class Texture {
     const Vec4 top = Lerp(DecodeTexel(row0[x0]), DecodeTexel(row0[x1]), tx);
     const Vec4 bottom = Lerp(DecodeTexel(row1[x0]), DecodeTexel(row1[x1]), tx);
     return Lerp(top, bottom, ty);
+  }
+
+  // SampleLevel() on the grey pairs: texel (x, y) is byte 2 x of row y's pairs and (x, y + 1)
+  // the byte after it, so the four bytes from 2 x0 hold (x0, y0), (x0, y1), (x1, y0), (x1, y1).
+  float SampleGreyLevel(const Level& level, float u, float v) const {
+    const float x = u * level.width_f - 0.5f;
+    const float y = v * level.height_f - 0.5f;
+    const int ix = FloorToInt(x), iy = FloorToInt(y);
+    const float tx = x - static_cast<float>(ix), ty = y - static_cast<float>(iy);
+    const std::uint32_t x0 = static_cast<std::uint32_t>(ix) & level.mask_x;
+    const std::uint32_t y0 = static_cast<std::uint32_t>(iy) & level.mask_y;
+    const std::uint8_t* p = grey_pairs_.data() + level.grey_offset +
+                            static_cast<std::size_t>(y0) * static_cast<std::size_t>(level.grey_stride) + 2 * x0;
+    const float a = Decode(p[0]), c = Decode(p[1]), b = Decode(p[2]), d = Decode(p[3]);
+    const float top = a + (b - a) * tx;
+    const float bottom = c + (d - c) * tx;
+    return top + (bottom - top) * ty;
   }
 
   void PrefetchLevel(const Level& level, float u, float v) const {
@@ -410,6 +511,33 @@ class Texture {
     }
     return out;
   }
+  // SampleGreyLevel() on eight lanes: one 4-byte load per lane (scalar loads, as Fetch8()).
+  __m256 SampleGreyLevel8(const Level& level, __m256 u, __m256 v) const {
+    const __m256 half = _mm256_set1_ps(0.5f);
+    const __m256 x = _mm256_sub_ps(_mm256_mul_ps(u, _mm256_set1_ps(level.width_f)), half);
+    const __m256 y = _mm256_sub_ps(_mm256_mul_ps(v, _mm256_set1_ps(level.height_f)), half);
+    const __m256 fx = _mm256_floor_ps(x), fy = _mm256_floor_ps(y);  // floor is exact: = FloorToInt
+    const __m256 tx = _mm256_sub_ps(x, fx), ty = _mm256_sub_ps(y, fy);
+    const __m256i x0 = _mm256_and_si256(_mm256_cvttps_epi32(fx), _mm256_set1_epi32(static_cast<int>(level.mask_x)));
+    const __m256i y0 = _mm256_and_si256(_mm256_cvttps_epi32(fy), _mm256_set1_epi32(static_cast<int>(level.mask_y)));
+    alignas(32) std::uint32_t at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at),
+                       _mm256_add_epi32(_mm256_mullo_epi32(y0, _mm256_set1_epi32(level.grey_stride)), _mm256_add_epi32(x0, x0)));
+    const std::uint8_t* pairs = grey_pairs_.data() + level.grey_offset;
+    alignas(32) std::uint32_t word[8];
+    for (int k = 0; k < 8; ++k) std::memcpy(&word[k], pairs + at[k], sizeof(word[k]));
+    const __m256i t = _mm256_load_si256(reinterpret_cast<const __m256i*>(word));
+    const __m256i byte = _mm256_set1_epi32(0xFF);
+    const __m256 scale = _mm256_set1_ps(kDecodeScale);
+    __m256 texel[4];  // (x0, y0), (x0, y1), (x1, y0), (x1, y1), decoded like Decode()
+    for (int k = 0; k < 4; ++k) {
+      const __m256 q = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(t, 8 * k), byte));
+      texel[k] = _mm256_mul_ps(_mm256_mul_ps(q, q), scale);
+    }
+    const __m256 top = Lerp8(texel[0], texel[2], tx);
+    const __m256 bottom = Lerp8(texel[1], texel[3], tx);
+    return Lerp8(top, bottom, ty);
+  }
 #endif
 
 #if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
@@ -461,6 +589,43 @@ class Texture {
     }
     return out;
   }
+  // SampleGreyLevel() with each lane on its own level: one 4-byte gather per lane.
+  __m512 SampleGreyLevel16(__m512i level, __m512 u, __m512 v) const {
+    const __m512 half = _mm512_set1_ps(0.5f);
+    const __m512 width_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.width_f));
+    const __m512 height_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.height_f));
+    const __m512i mask_x = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_x));
+    const __m512i mask_y = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_y));
+    const __m512i stride = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.grey_stride));
+    const __m512i offset = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.grey_offset));
+    const __m512 x = _mm512_sub_ps(_mm512_mul_ps(u, width_f), half);
+    const __m512 y = _mm512_sub_ps(_mm512_mul_ps(v, height_f), half);
+    const __m512 fx = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);  // exact: = FloorToInt
+    const __m512 fy = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m512 tx = _mm512_sub_ps(x, fx), ty = _mm512_sub_ps(y, fy);
+    const __m512i x0 = _mm512_and_si512(_mm512_cvttps_epi32(fx), mask_x);
+    const __m512i y0 = _mm512_and_si512(_mm512_cvttps_epi32(fy), mask_y);
+    const __m512i at = _mm512_add_epi32(_mm512_add_epi32(offset, _mm512_mullo_epi32(y0, stride)), _mm512_add_epi32(x0, x0));
+    const __m512i t = _mm512_i32gather_epi32(at, grey_pairs_.data(), 1);
+    const __m512i byte = _mm512_set1_epi32(0xFF);
+    const __m512 scale = _mm512_set1_ps(kDecodeScale);
+    __m512 texel[4];  // (x0, y0), (x0, y1), (x1, y0), (x1, y1), decoded like Decode()
+    for (int k = 0; k < 4; ++k) {
+      const __m512 q = _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32(t, 8 * k), byte));
+      texel[k] = _mm512_mul_ps(_mm512_mul_ps(q, q), scale);
+    }
+    const __m512 top = Lerp16(texel[0], texel[2], tx);
+    const __m512 bottom = Lerp16(texel[1], texel[3], tx);
+    return Lerp16(top, bottom, ty);
+  }
+  __m512 SampleGrey16Slow(__m512 u, __m512 v, __m512 lod) const {
+    alignas(64) float uu[16], vv[16], ll[16], grey[16];
+    _mm512_store_ps(uu, u);
+    _mm512_store_ps(vv, v);
+    _mm512_store_ps(ll, lod);
+    for (int k = 0; k < 16; ++k) grey[k] = SampleGrey(uu[k], vv[k], ll[k]);
+    return _mm512_load_ps(grey);
+  }
   // Sample16() through Sample(), lane by lane (rare: see Sample16()).
   void Sample16Slow(__m512 u, __m512 v, __m512 lod, __m512* r, __m512* g, __m512* b) const {
     alignas(64) float uu[16], vv[16], ll[16], rr[16], gg[16], bb[16];
@@ -501,7 +666,8 @@ class Texture {
     float width_f[kMaxTableLevels] = {}, height_f[kMaxTableLevels] = {};
     std::int32_t mask_x[kMaxTableLevels] = {}, mask_y[kMaxTableLevels] = {};
     std::int32_t width_shift[kMaxTableLevels] = {}, offset[kMaxTableLevels] = {};
-    bool complete = false;  // every level is in the table and its offsets fit int32
+    std::int32_t grey_offset[kMaxTableLevels] = {}, grey_stride[kMaxTableLevels] = {};
+    bool complete = false;  // every level is in the table and its offsets (texels, grey bytes) fit int32
   };
   LevelTable table_;
 
@@ -513,6 +679,10 @@ class Texture {
   // copied Texture stays valid).
   std::vector<std::uint32_t> texels_;
   std::size_t base_ = 0;
+  // The grey chain, level after level: row y of a level holds, for x = 0 .. width (column
+  // width repeats column 0, for the wrap), the byte pair (grey(x, y), grey(x, y + 1 mod height)),
+  // each the code of Encode(). A sample's four texels on a level are thus four adjacent bytes.
+  std::vector<std::uint8_t> grey_pairs_;
 };
 
 }  // namespace loopbench::sim

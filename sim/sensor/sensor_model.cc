@@ -111,7 +111,9 @@ double FrameGain(const SensorOptions& options, std::uint64_t seed, int frame_ind
 SensorModel::SensorModel(SensorOptions options) : options_(std::move(options)) { options_.Check(); }
 
 cv::Mat SensorModel::Apply(const cv::Mat& radiance, std::uint64_t seed, int frame_index, int camera_index) const {
-  LB_CHECK(radiance.type() == CV_32FC3, "SensorModel::Apply expects CV_32FC3 linear RGB");
+  LB_CHECK(radiance.type() == CV_32FC3 || (radiance.type() == CV_32FC1 && !options_.rgb),
+           "SensorModel::Apply expects CV_32FC3 linear RGB, or CV_32FC1 luminance for grey output");
+  const bool grey_in = radiance.type() == CV_32FC1;
   const int width = radiance.cols, height = radiance.rows;
   const int channels = options_.rgb ? 3 : 1;
   cv::Mat out(height, width, options_.rgb ? CV_8UC3 : CV_8UC1);
@@ -126,14 +128,16 @@ cv::Mat SensorModel::Apply(const cv::Mat& radiance, std::uint64_t seed, int fram
   cv::parallel_for_(cv::Range(0, height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       const auto* in = radiance.ptr<cv::Vec3f>(y);
+      const auto* in_grey = radiance.ptr<float>(y);
       auto* row = out.ptr<std::uint8_t>(y);
       for (int x = 0; x < width; ++x) {
-        const cv::Vec3f rgb_linear = in[x];
         double values[3];
-        if (options_.rgb) {
-          values[0] = rgb_linear[2], values[1] = rgb_linear[1], values[2] = rgb_linear[0];  // B, G, R
+        if (grey_in) {
+          values[0] = in_grey[x];
+        } else if (options_.rgb) {
+          values[0] = in[x][2], values[1] = in[x][1], values[2] = in[x][0];  // B, G, R
         } else {
-          values[0] = 0.2126 * rgb_linear[0] + 0.7152 * rgb_linear[1] + 0.0722 * rgb_linear[2];
+          values[0] = 0.2126 * in[x][0] + 0.7152 * in[x][1] + 0.0722 * in[x][2];
         }
         if (!options_.enabled) {
           for (int c = 0; c < channels; ++c) row[x * channels + c] = Encode(values[c], inverse_gamma);

@@ -11,6 +11,8 @@ SimOptions ReadSimOptions(const nlohmann::json& config, const std::string& sourc
   options.rig = ReadRigOptions(fields.Child("rig"), source);
   options.render = ReadRenderOptions(fields.Child("render"), source);
   options.sensor = ReadSensorOptions(fields.Child("sensor"), source);
+  // Grey images need only the luminance from the renderer (one channel instead of three).
+  options.render.grey_radiance = !options.sensor.rgb;
   fields.Finish();
   return options;
 }

@@ -3,5 +3,5 @@
 namespace loopbench {
 // The version of every loopbench tool, written into generator blocks and run.json; bump with
 // format or algorithm changes.
-inline constexpr char kLoopbenchVersion[] = "0.1.0";
+inline constexpr char kLoopbenchVersion[] = "0.2.0";
 }  // namespace loopbench

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "sim/render/lightmap.h"
 #include "tests/sim/render/render_test_scenes.h"
@@ -240,6 +241,101 @@ TEST(StereoRenderer, BakedLightingIsBitIdenticalAtOneAndTwoThreads) {
   EXPECT_TRUE(BitIdentical(a.left.radiance, b.left.radiance));
   EXPECT_TRUE(BitIdentical(a.right.radiance, b.right.radiance));
   EXPECT_TRUE(BitIdentical(a.left.depth_m, b.left.depth_m));
+}
+
+double Rec709Luminance(const cv::Vec3f& rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
+
+// BoxRoom with grey lights (its second light is coloured) and a coloured background.
+Scene GreyLitBoxRoom(bool grey_textures) {
+  Scene scene = BoxRoom();
+  scene.lights[1].intensity = {0.8f, 0.8f, 0.8f};
+  scene.background = {0.2f, 0.5f, 0.1f};
+  if (grey_textures) scene.materials[0].albedo = testing::ConstantTexture(0.6f);
+  return scene;
+}
+
+// With grey textures the grey copy holds the same codes, so grey radiance is the colour
+// render's luminance to float round-off: on the baked path, with shadow rays and at 4 spp.
+TEST(StereoRenderer, GreyRadianceOfGreyTexturesIsTheLuminanceOfTheColourRender) {
+  const Scene scene = GreyLitBoxRoom(true);
+  const geometry::StereoRig rig = TestRig(96, 72);
+  // Inside the room, and outside it so that rays miss it too.
+  for (const geometry::Rigid3d& pose : {LookAt({-2.5, -1.5, 1.6}, {1, 0.3, 0.5}), LookAt({-9, -2, 1.5}, {0, 0, 1.5})})
+  for (const RenderOptions& colour : {Options(1, false, true), Options(1, true, true), Options(4, true, true)}) {
+    RenderOptions grey = colour;
+    grey.grey_radiance = true;
+    const StereoRenderer grey_renderer(scene, rig, grey);
+    ASSERT_TRUE(grey_renderer.grey_radiance());
+    const StereoRenderer::StereoViews a = StereoRenderer(scene, rig, colour).RenderStereo(pose);
+    const StereoRenderer::StereoViews b = grey_renderer.RenderStereo(pose);
+    ASSERT_EQ(b.left.radiance.type(), CV_32FC1);
+    ASSERT_EQ(b.right.radiance.type(), CV_32FC1);
+    EXPECT_TRUE(BitIdentical(a.left.depth_m, b.left.depth_m));
+    int background = 0;
+    for (const auto& [rgb, lum] : {std::pair{&a.left.radiance, &b.left.radiance}, std::pair{&a.right.radiance, &b.right.radiance}}) {
+      for (int y = 0; y < rig.camera.height_px; ++y) {
+        for (int x = 0; x < rig.camera.width_px; ++x) {
+          const double expected = Rec709Luminance(rgb->at<cv::Vec3f>(y, x));
+          ASSERT_NEAR(lum->at<float>(y, x), expected, 2e-6 * std::max(1.0, expected))
+              << "pixel " << x << ", " << y << ", spp " << colour.samples_per_pixel << ", shadows " << colour.shadows;
+          background += std::abs(expected - 0.2126 * 0.2 - 0.7152 * 0.5 - 0.0722 * 0.1) < 1e-6;
+        }
+      }
+    }
+    if (pose.translation.x() < -3) EXPECT_GT(background, 0) << "rays from outside miss the room";
+  }
+}
+
+// With colour textures the grey copy rounds the luminance once instead of each channel: within
+// two codes' rounding of the albedo, times the irradiance.
+TEST(StereoRenderer, GreyRadianceIsTheLuminanceOfTheColourRenderWithinTheCodesRounding) {
+  const Scene scene = GreyLitBoxRoom(false);
+  const geometry::StereoRig rig = TestRig(96, 72);
+  const geometry::Rigid3d pose = LookAt({-2.5, -1.5, 1.6}, {1, 0.3, 0.5});
+  RenderOptions grey = Options(1, false, true);
+  grey.grey_radiance = true;
+  const RenderedView a = StereoRenderer(scene, rig, Options(1, false, true)).RenderView(pose);
+  const RenderedView b = StereoRenderer(scene, rig, grey).RenderView(pose);
+  // The irradiance is at most the ambient term plus every light at its nearest wall (0.2 m).
+  float irradiance_bound = scene.ambient.r;
+  for (const PointLight& light : scene.lights) irradiance_bound += light.intensity.r / (0.2f * 0.2f);
+  double sum_error = 0, sum_luminance = 0;
+  for (int y = 0; y < rig.camera.height_px; ++y) {
+    for (int x = 0; x < rig.camera.width_px; ++x) {
+      const double expected = Rec709Luminance(a.radiance.at<cv::Vec3f>(y, x));
+      const double error = std::abs(b.radiance.at<float>(y, x) - expected);
+      ASSERT_LE(error, 2 * Texture::QuantisationBound(1.0f) * irradiance_bound) << "pixel " << x << ", " << y;
+      sum_error += error;
+      sum_luminance += expected;
+    }
+  }
+  EXPECT_LT(sum_error / sum_luminance, 0.005);
+  EXPECT_GT(sum_error, 0) << "the colour textures' codes do differ from the grey ones";
+}
+
+TEST(StereoRenderer, GreyRadianceIsBitIdenticalAtOneAndTwoThreads) {
+  const Scene scene = GreyLitBoxRoom(false);
+  const geometry::StereoRig rig = TestRig(100, 76);
+  const geometry::Rigid3d pose = LookAt({-2.5, -1.5, 1.6}, {1, 0.3, 0.5});
+  for (bool shadows : {false, true}) {
+    RenderOptions one = Options(1, shadows, true, 1), two = Options(1, shadows, true, 2);
+    one.grey_radiance = two.grey_radiance = true;
+    const StereoRenderer::StereoViews a = StereoRenderer(scene, rig, one).RenderStereo(pose);
+    const StereoRenderer::StereoViews b = StereoRenderer(scene, rig, two).RenderStereo(pose);
+    EXPECT_TRUE(BitIdentical(a.left.radiance, b.left.radiance));
+    EXPECT_TRUE(BitIdentical(a.right.radiance, b.right.radiance));
+  }
+}
+
+// Coloured light: luminance(albedo * E) is not luminance(albedo) * luminance(E), so the
+// renderer keeps colour and leaves the luminance to the sensor model.
+TEST(StereoRenderer, ColouredLightKeepsColourRadianceWhenGreyIsAskedFor) {
+  const Scene scene = BoxRoom();  // its second light is (1, 0.8, 0.6)
+  RenderOptions grey = Options(1, false, true);
+  grey.grey_radiance = true;
+  const StereoRenderer renderer(scene, TestRig(32, 24), grey);
+  EXPECT_FALSE(renderer.grey_radiance());
+  EXPECT_EQ(renderer.RenderView(LookAt({-2.5, -1.5, 1.6}, {1, 0.3, 0.5})).radiance.type(), CV_32FC3);
 }
 
 // Mean and standard deviation of the grey level over pixels farther than `min_depth_m`.

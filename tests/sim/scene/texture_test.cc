@@ -288,6 +288,93 @@ TEST(Texture, SixteenNeighbouringPointsGiveTheBitsOfOneAtATime) {
   }
 }
 
+// The grey copy's texel: the code of the luminance of the clamped linear channels.
+float StoredGrey(const Rgb& c) { return Stored(0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b); }
+
+TEST(Texture, GreyAtTexelCentresReturnsGreyTexelsAndBlendsAcrossBothWraps) {
+  const int width = 8, height = 4;
+  std::vector<Rgb> texels;
+  for (int i = 0; i < width * height; ++i) texels.push_back({Hash01(3 * i + 1), Hash01(3 * i + 2), Hash01(3 * i + 3)});
+  const Texture texture(width, height, texels);
+  auto grey = [&](int x, int y) { return StoredGrey(texels[static_cast<std::size_t>(y) * width + x]); };
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      EXPECT_EQ(texture.SampleGrey((x + 0.5f) / width, (y + 0.5f) / height, 0.0f), grey(x, y)) << x << ", " << y;
+    }
+  }
+  // Halfway between the last and the first column, and between the last and the first row:
+  // the pairs of the stored rows hold the wrapped neighbours.
+  for (int y = 0; y < height; ++y) {
+    const float a = grey(width - 1, y), b = grey(0, y);
+    EXPECT_EQ(texture.SampleGrey(1.0f, (y + 0.5f) / height, 0.0f), a + (b - a) * 0.5f) << "row " << y;
+  }
+  for (int x = 0; x < width; ++x) {
+    const float a = grey(x, height - 1), b = grey(x, 0);
+    EXPECT_EQ(texture.SampleGrey((x + 0.5f) / width, 1.0f, 0.0f), a + (b - a) * 0.5f) << "column " << x;
+  }
+  // The corner where both wrap: the four corner texels.
+  const float top = grey(width - 1, height - 1) + (grey(0, height - 1) - grey(width - 1, height - 1)) * 0.5f;
+  const float bottom = grey(width - 1, 0) + (grey(0, 0) - grey(width - 1, 0)) * 0.5f;
+  EXPECT_EQ(texture.SampleGrey(1.0f, 1.0f, 0.0f), top + (bottom - top) * 0.5f);
+}
+
+// On every level and between levels, the grey sample is the luminance of the colour sample
+// up to the two codes' rounding (the colour texels' and the grey texel's), and no closer than
+// that on average would be expected of a different filter or a misplaced texel.
+TEST(Texture, GreyIsTheLuminanceOfTheColourSampleWithinTheCodesRounding) {
+  const int width = 64, height = 32;
+  std::vector<Rgb> texels;
+  for (int i = 0; i < width * height; ++i) texels.push_back({Hash01(9 * i + 1), Hash01(9 * i + 2), Hash01(9 * i + 3)});
+  const Texture texture(width, height, texels);
+  double sum_error = 0, worst = 0;
+  const int points = 20000;
+  for (int at = 0; at < points; ++at) {
+    const float u = 4.0f * Hash01(200000 + at) - 2.0f, v = 4.0f * Hash01(210000 + at) - 2.0f;
+    const float lod = 8.0f * Hash01(220000 + at) - 1.0f;
+    const Rgb colour = texture.Sample(u, v, lod);
+    const double luminance = 0.2126 * colour.r + 0.7152 * colour.g + 0.0722 * colour.b;
+    const double error = std::abs(texture.SampleGrey(u, v, lod) - luminance);
+    sum_error += error;
+    worst = std::max(worst, error);
+  }
+  // Each texel's two roundings: at most QuantisationBound(1) each.
+  EXPECT_LE(worst, 2 * Texture::QuantisationBound(1.0f));
+  EXPECT_LT(sum_error / points, 0.5 * Texture::QuantisationBound(1.0f));
+}
+
+// Groups of sixteen through SampleGreyMany (SampleGrey16 in AVX-512 builds): every lane on its
+// own level, then neighbouring lanes straddling the right and bottom edges.
+TEST(Texture, SixteenGreyAtOnceGivesTheBitsOfOneAtATime) {
+  const int width = 128, height = 8;
+  std::vector<Rgb> texels;
+  for (int i = 0; i < width * height; ++i) texels.push_back({Hash01(5 * i + 1), Hash01(5 * i + 2), Hash01(5 * i + 3)});
+  const Texture texture(width, height, texels);
+  constexpr int kGroups = 1000, kLanes = 16;
+  std::vector<float> u(kGroups * kLanes), v(u.size()), lod(u.size()), grey(u.size());
+  for (int k = 0; k < kGroups; ++k) {
+    const bool scattered = k % 2 == 0;
+    const float base_u = k % 4 == 1 ? 1.0f - 0.5f / width : 2.0f * Hash01(150000 + k) - 1.0f;
+    const float base_v = k % 4 == 3 ? 1.0f - 0.5f / height : 2.0f * Hash01(151000 + k) - 1.0f;
+    for (int i = 0; i < kLanes; ++i) {
+      const int at = kLanes * k + i;
+      if (scattered) {
+        u[at] = 6.0f * Hash01(160000 + at) - 3.0f;
+        v[at] = 6.0f * Hash01(170000 + at) - 3.0f;
+        lod[at] = at % 97 == 5 ? static_cast<float>(at % 8) : 10.0f * Hash01(180000 + at) - 1.0f;
+      } else {
+        u[at] = base_u + static_cast<float>(i % 4) * 0.7f / width;
+        v[at] = base_v + static_cast<float>(i / 4) * 0.7f / height;
+        lod[at] = 2.0f * Hash01(190000 + k) - 0.5f + 0.01f * static_cast<float>(i);
+      }
+    }
+  }
+  texture.SampleGreyMany(u.data(), v.data(), lod.data(), static_cast<int>(u.size()), grey.data());
+  for (std::size_t at = 0; at < u.size(); ++at) {
+    ASSERT_EQ(grey[at], texture.SampleGrey(u[at], v[at], lod[at]))
+        << "point " << at << " (AVX-512 build: " << Texture::HasSample16() << ")";
+  }
+}
+
 TEST(Texture, WrapsManyRepeatsAndNegativeCoordinates) {
   const int size = 8;
   std::vector<Rgb> texels;

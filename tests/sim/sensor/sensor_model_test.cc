@@ -128,6 +128,35 @@ TEST(SensorModel, VignettingDarkensCornersBySetAmount) {
   EXPECT_DOUBLE_EQ(VignettingFactor(0.4, 0, 0, width, height), 0.6);
 }
 
+// Grey radiance (the renderer's one-channel output) gives the image of the colour radiance
+// whose luminance it is: the same noise draws, so at most a rounding apart.
+TEST(SensorModel, GreyRadianceGivesTheGreyImageOfItsColourRadiance) {
+  const cv::Mat colour = Ramp(64, 48);
+  cv::Mat grey(colour.size(), CV_32FC1);
+  for (int y = 0; y < colour.rows; ++y) {
+    for (int x = 0; x < colour.cols; ++x) {
+      const cv::Vec3f c = colour.at<cv::Vec3f>(y, x);
+      grey.at<float>(y, x) = static_cast<float>(0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]);
+    }
+  }
+  const SensorModel sensor{SensorOptions{}};  // noise, gain jitter and vignetting on
+  const cv::Mat from_colour = sensor.Apply(colour, 7, 3, 1);
+  const cv::Mat from_grey = sensor.Apply(grey, 7, 3, 1);
+  ASSERT_EQ(from_grey.type(), CV_8UC1);
+  cv::Mat difference;
+  cv::absdiff(from_colour, from_grey, difference);
+  double largest = 0;
+  cv::minMaxLoc(difference, nullptr, &largest);
+  EXPECT_LE(largest, 1);
+  EXPECT_LE(cv::countNonZero(difference), static_cast<int>(difference.total() / 100));
+  // And the same pixels differ between frames: the comparison above is not of constants.
+  EXPECT_GT(cv::countNonZero(from_grey != sensor.Apply(grey, 7, 4, 1)), 0);
+
+  SensorOptions rgb;
+  rgb.rgb = true;
+  EXPECT_THROW(SensorModel(rgb).Apply(grey, 7, 3, 1), std::exception) << "colour output needs colour radiance";
+}
+
 TEST(SensorOptions, CheckRejectsNegativeNoiseNamingField) {
   SensorOptions options;
   options.read_noise_e = -1;
