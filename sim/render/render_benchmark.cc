@@ -110,6 +110,7 @@ RenderBenchmarkResult RunRenderBenchmark(const Scene& scene, const geometry::Ste
   const StereoRenderer renderer(scene, rig, options);
   result.build_ms = MillisecondsSince(build_start);
   result.num_triangles = renderer.embree_scene().num_triangles();
+  result.grey_radiance = renderer.grey_radiance();
 
   const geometry::Rigid3d left_from_right = rig.RightFromLeft().Inverse();
   std::vector<CameraRays> views;
@@ -169,12 +170,12 @@ std::string FormatRenderBenchmark(const RenderBenchmarkResult& r) {
                 "build %.1f ms, primary hit fraction %.2f\n"
                 "  raw packet trace (rtcIntersect16, tfar only): %9.3f ms per stereo pair\n"
                 "  single rays (rtcIntersect1, tfar only):       %9.3f ms per stereo pair\n"
-                "  full render (spp=%d, shadows=%s, mipmapping=%s): %9.3f ms per stereo pair\n"
+                "  full render (spp=%d, shadows=%s, mipmapping=%s, radiance=%s): %9.3f ms per stereo pair\n"
                 "  render / packet trace = %.2f (median of the repetitions' ratios), single-ray / packet = %.2f\n"
                 "  cpu time: packet trace %.3f ms, render %.3f ms per stereo pair, render / packet trace = %.2f\n",
                 r.width_px, r.height_px, r.num_triangles, r.num_poses, r.repetitions, r.options.threads, r.build_ms,
                 r.hit_fraction, r.packet_trace_ms, r.single_trace_ms, r.options.samples_per_pixel,
-                r.options.shadows ? "on" : "off", r.options.mipmapping ? "on" : "off", r.render_ms,
+                r.options.shadows ? "on" : "off", r.options.mipmapping ? "on" : "off", r.grey_radiance ? "grey" : "rgb", r.render_ms,
                 r.RenderOverPacket(), r.SingleOverPacket(), r.packet_trace_cpu_ms, r.render_cpu_ms,
                 r.render_cpu_ms / r.packet_trace_cpu_ms);
   return text;

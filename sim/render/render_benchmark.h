@@ -14,6 +14,7 @@ namespace loopbench::sim {
 
 struct RenderBenchmarkResult {
   RenderOptions options;  // of the full render
+  bool grey_radiance = false;  // the full render shaded one channel (StereoRenderer::grey_radiance())
   int width_px = 0, height_px = 0;
   int num_poses = 0;
   int repetitions = 0;

@@ -28,5 +28,21 @@ TEST(RenderBenchmark, TimesAllThreeMethodsAndFormatsRatios) {
   EXPECT_THAT(text, ::testing::HasSubstr("cpu time"));
 }
 
+// The report says which radiance the full render shaded: grey only where the lighting is grey.
+TEST(RenderBenchmark, ReportsGreyRadianceOnlyUnderGreyLighting) {
+  Scene scene = testing::BoxRoom();  // its second light is coloured
+  const geometry::StereoRig rig = testing::TestRig(32, 24);
+  const std::vector<geometry::Rigid3d> poses = {testing::LookAt({-2, 0, 1.5}, {1, 0, 0.5})};
+  RenderOptions options;
+  options.grey_radiance = true;
+  const RenderBenchmarkResult coloured = RunRenderBenchmark(scene, rig, poses, options, 1);
+  EXPECT_FALSE(coloured.grey_radiance);
+  EXPECT_THAT(FormatRenderBenchmark(coloured), ::testing::HasSubstr("radiance=rgb"));
+  scene.lights[1].intensity = {1, 1, 1};
+  const RenderBenchmarkResult grey = RunRenderBenchmark(scene, rig, poses, options, 1);
+  EXPECT_TRUE(grey.grey_radiance);
+  EXPECT_THAT(FormatRenderBenchmark(grey), ::testing::HasSubstr("radiance=grey"));
+}
+
 }  // namespace
 }  // namespace loopbench::sim
