@@ -246,10 +246,15 @@ class Texture {
     __m512i fine = _mm512_maskz_mov_epi32(positive, last_i);  // 0 or last where not blended
     fine = _mm512_mask_cvttps_epi32(fine, blended, lod);       // lod > 0: truncation is floor
     const __m512 t = _mm512_sub_ps(lod, _mm512_cvtepi32_ps(fine));
-    const __m512 a = SampleGreyLevel16(fine, u, v);
-    if (blended == 0) return a;
     const __m512i coarse = _mm512_min_epi32(_mm512_add_epi32(fine, _mm512_set1_epi32(1)), last_i);
-    return _mm512_mask_blend_ps(blended, a, Lerp16(a, SampleGreyLevel16(coarse, u, v), t));
+    // Both levels' loads are issued before either is used, so that their latencies overlap.
+    const GreyFootprint16 at_fine = GreyFootprint(fine, u, v), at_coarse = GreyFootprint(coarse, u, v);
+    const __m512i words_fine = _mm512_i32gather_epi32(at_fine.byte_index, grey_pairs_.data(), 1);
+    const __m512i words_coarse =
+        _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), blended, at_coarse.byte_index, grey_pairs_.data(), 1);
+    const __m512 a = BilinearFromWords(words_fine, at_fine);
+    if (blended == 0) return a;
+    return _mm512_mask_blend_ps(blended, a, Lerp16(a, BilinearFromWords(words_coarse, at_coarse), t));
   }
 #endif
 
@@ -589,8 +594,13 @@ class Texture {
     }
     return out;
   }
-  // SampleGreyLevel() with each lane on its own level: one 4-byte gather per lane.
-  __m512 SampleGreyLevel16(__m512i level, __m512 u, __m512 v) const {
+  // SampleGreyLevel() with each lane on its own level, in two steps: where its four bytes are
+  // and the bilinear weights (GreyFootprint), then the blend of the gathered bytes.
+  struct GreyFootprint16 {
+    __m512i byte_index;  // of (x0, y0) in grey_pairs_
+    __m512 tx, ty;
+  };
+  GreyFootprint16 GreyFootprint(__m512i level, __m512 u, __m512 v) const {
     const __m512 half = _mm512_set1_ps(0.5f);
     const __m512 width_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.width_f));
     const __m512 height_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.height_f));
@@ -602,21 +612,27 @@ class Texture {
     const __m512 y = _mm512_sub_ps(_mm512_mul_ps(v, height_f), half);
     const __m512 fx = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);  // exact: = FloorToInt
     const __m512 fy = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    const __m512 tx = _mm512_sub_ps(x, fx), ty = _mm512_sub_ps(y, fy);
     const __m512i x0 = _mm512_and_si512(_mm512_cvttps_epi32(fx), mask_x);
     const __m512i y0 = _mm512_and_si512(_mm512_cvttps_epi32(fy), mask_y);
-    const __m512i at = _mm512_add_epi32(_mm512_add_epi32(offset, _mm512_mullo_epi32(y0, stride)), _mm512_add_epi32(x0, x0));
-    const __m512i t = _mm512_i32gather_epi32(at, grey_pairs_.data(), 1);
+    GreyFootprint16 footprint;
+    footprint.byte_index =
+        _mm512_add_epi32(_mm512_add_epi32(offset, _mm512_mullo_epi32(y0, stride)), _mm512_add_epi32(x0, x0));
+    footprint.tx = _mm512_sub_ps(x, fx);
+    footprint.ty = _mm512_sub_ps(y, fy);
+    return footprint;
+  }
+  // `words`: each lane's four bytes (x0, y0), (x0, y1), (x1, y0), (x1, y1), decoded like Decode().
+  static __m512 BilinearFromWords(__m512i words, const GreyFootprint16& footprint) {
     const __m512i byte = _mm512_set1_epi32(0xFF);
     const __m512 scale = _mm512_set1_ps(kDecodeScale);
-    __m512 texel[4];  // (x0, y0), (x0, y1), (x1, y0), (x1, y1), decoded like Decode()
+    __m512 texel[4];
     for (int k = 0; k < 4; ++k) {
-      const __m512 q = _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32(t, 8 * k), byte));
+      const __m512 q = _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32(words, 8 * k), byte));
       texel[k] = _mm512_mul_ps(_mm512_mul_ps(q, q), scale);
     }
-    const __m512 top = Lerp16(texel[0], texel[2], tx);
-    const __m512 bottom = Lerp16(texel[1], texel[3], tx);
-    return Lerp16(top, bottom, ty);
+    const __m512 top = Lerp16(texel[0], texel[2], footprint.tx);
+    const __m512 bottom = Lerp16(texel[1], texel[3], footprint.tx);
+    return Lerp16(top, bottom, footprint.ty);
   }
   __m512 SampleGrey16Slow(__m512 u, __m512 v, __m512 lod) const {
     alignas(64) float uu[16], vv[16], ll[16], grey[16];
