@@ -129,6 +129,9 @@ Lightmaps::Lightmaps(const Scene& scene, double spacing_m) {
     }
   });
 
+  red_.assign(kRedPaddingFront + texels_.size() + kRedPaddingBack, 0.0f);
+  for (std::size_t t = 0; t < texels_.size(); ++t) red_[kRedPaddingFront + t] = texels_[t].r;
+
   // Pass 3: pointers into the finished texel array.
   std::size_t k = 0;
   for (std::size_t mesh_index = 0; mesh_index < scene.meshes.size(); ++mesh_index) {

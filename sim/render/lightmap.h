@@ -67,6 +67,13 @@ class Lightmaps {
   const LightmapTexel& ambient() const { return ambient_; }
   // Every grid's first float: texel k of texels() starts at texel_floats()[4 k].
   const float* texel_floats() const { return texels_.empty() ? &ambient_.r : &texels_[0].r; }
+  // Channel r of every texel, texel k at red_floats()[k]: the whole irradiance under grey
+  // lighting, in a quarter of texel_floats()'s memory. Readable from kRedPaddingFront floats
+  // before texel 0 to kRedPaddingBack after the last (zeros), so that a 4 x 4 window around any
+  // cell of any grid can be loaded without a bounds check.
+  const float* red_floats() const { return red_.data() + kRedPaddingFront; }
+  static constexpr int kRedPaddingFront = kMaxSamplesPerAxis + 1;
+  static constexpr int kRedPaddingBack = 2 * kMaxSamplesPerAxis + 4;
   // Every grid of every triangle, in mesh and primID order (for tests and statistics).
   const std::vector<LightmapTexel>& texels() const { return texels_; }
 
@@ -120,6 +127,7 @@ class Lightmaps {
 
   std::vector<std::vector<TriangleLightmap>> triangles_;
   std::vector<LightmapTexel> texels_;
+  std::vector<float> red_;  // kRedPaddingFront zeros, texels_[k].r, kRedPaddingBack zeros
   LightmapTexel ambient_;
 };
 
