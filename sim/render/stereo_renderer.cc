@@ -505,6 +505,147 @@ void StoreBlock(const float (*sum)[kPacketSize], const float* depth, const int* 
 }
 #endif
 
+#if defined(LOOPBENCH_SIM_AVX512)
+// ShadePacket() with exact lighting from every point light (shadow rays when shader.shadows),
+// on all sixteen lanes at once: the surface of each lane per distinct mesh as in
+// ShadeBakedPacketAvx512(), then every light for all lanes together. Lane by lane the same
+// operations in the same order as ShadePacket() (std::max(a, b) as _mm512_max_ps(b, a)), so the
+// same bits.
+template <bool kGrey>
+void ShadeExactPacketAvx512(const Shader& shader, const RTCRayHit16& packet, const int* valid,
+                            float footprint_per_depth, float (*sum)[kPacketSize]) {
+  constexpr int kChannels = kGrey ? 1 : 3;
+  const RTCRay16& ray = packet.ray;
+  const RTCHit16& hit = packet.hit;
+  static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+
+  const __m512i geom16 = _mm512_load_si512(hit.geomID);
+  const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
+  const __mmask16 is_hit =
+      _mm512_mask_cmpneq_epi32_mask(lane_valid, geom16, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
+  const __mmask16 misses = lane_valid & static_cast<__mmask16>(~is_hit);
+  __m512 total[3];
+  for (int c = 0; c < kChannels; ++c) {
+    total[c] = _mm512_loadu_ps(sum[c]);
+    total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
+  }
+  if (is_hit == 0) {
+    for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], total[c]);
+    return;
+  }
+  // Per lane: the normal facing the ray, the hit point and the albedo (0 off textured hits).
+  __m512 normal[3] = {zero, zero, zero}, point[3] = {zero, zero, zero}, albedo[3] = {zero, zero, zero};
+  __mmask16 textured = 0;
+  const __m512i prim16 = _mm512_load_si512(hit.primID);
+  const __m512 t_all = _mm512_maskz_mov_ps(is_hit, _mm512_load_ps(ray.tfar));  // tfar is +inf on a miss
+  __mmask16 remaining = is_hit;
+  while (remaining != 0) {
+    const int first = __builtin_ctz(remaining);
+    const unsigned geom = hit.geomID[first];
+    const __mmask16 mine = _mm512_mask_cmpeq_epi32_mask(is_hit, geom16, _mm512_set1_epi32(static_cast<int>(geom)));
+    remaining &= static_cast<__mmask16>(~mine);
+    const MeshShading& mesh = shader.meshes[geom];
+    const Texture* texture = mesh.albedo;
+    if (texture == nullptr) continue;  // albedo 0: adds nothing, whatever the light
+    textured |= mine;
+    auto own = [&](const float* values) { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); };
+    const __m512i prim = _mm512_mask_mov_epi32(_mm512_set1_epi32(static_cast<int>(hit.primID[first])), mine, prim16);
+    const DistinctGather<10> tri(reinterpret_cast<const float*>(mesh.triangles), 10, kTriangleFields, prim, mine, first);
+    const __m512 u = own(hit.u), v = own(hit.v);
+    const __m512 dx = own(ray.dir_x), dy = own(ray.dir_y), dz = own(ray.dir_z);
+    const __m512 t = _mm512_mask_mov_ps(_mm512_set1_ps(t_all[first]), mine, t_all);
+    const __m512 tex_u =
+        _mm512_add_ps(_mm512_add_ps(tri.field[4], _mm512_mul_ps(u, tri.field[6])), _mm512_mul_ps(v, tri.field[8]));
+    const __m512 tex_v =
+        _mm512_add_ps(_mm512_add_ps(tri.field[5], _mm512_mul_ps(u, tri.field[7])), _mm512_mul_ps(v, tri.field[9]));
+    const __m512 dir_length = _mm512_sqrt_ps(
+        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
+    const __m512 n_dot_d = _mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(tri.field[0], dx), _mm512_mul_ps(tri.field[1], dy)), _mm512_mul_ps(tri.field[2], dz));
+    const __mmask16 back = _mm512_cmp_ps_mask(n_dot_d, zero, _CMP_GT_OQ);
+    const __m512 flip = _mm512_mask_blend_ps(back, one, _mm512_set1_ps(-1.0f));  // face the ray
+    const __m512 cos_incidence = _mm512_div_ps(_mm512_abs_ps(n_dot_d), dir_length);
+    const __m512 texels =
+        _mm512_div_ps(_mm512_mul_ps(_mm512_mul_ps(t, _mm512_set1_ps(footprint_per_depth)), tri.field[3]),
+                      _mm512_max_ps(_mm512_set1_ps(kMinFootprintCos), cos_incidence));
+    __m512 lod = zero;
+    if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
+    __m512 rgb[3];
+    if constexpr (kGrey) {
+      rgb[0] = texture->SampleGrey16(tex_u, tex_v, lod);
+    } else {
+      texture->Sample16(tex_u, tex_v, lod, &rgb[0], &rgb[1], &rgb[2]);
+    }
+    const __m512 d[3] = {dx, dy, dz};
+    const float* origin[3] = {ray.org_x, ray.org_y, ray.org_z};
+    for (int a = 0; a < 3; ++a) {
+      normal[a] = _mm512_mask_mov_ps(normal[a], mine, _mm512_mul_ps(tri.field[a], flip));
+      point[a] = _mm512_mask_mov_ps(point[a], mine, _mm512_add_ps(own(origin[a]), _mm512_mul_ps(t, d[a])));
+    }
+    for (int c = 0; c < kChannels; ++c) albedo[c] = _mm512_mask_mov_ps(albedo[c], mine, rgb[c]);
+  }
+  if (textured == 0) {
+    for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], total[c]);
+    return;
+  }
+
+  __m512 irradiance[3];
+  for (int c = 0; c < kChannels; ++c) irradiance[c] = _mm512_set1_ps(shader.ambient[c]);
+  // Shadow rays start off the surface by kShadowOffset of the hit distance, at least 0.1 mm.
+  const __m512 offset = _mm512_mul_ps(_mm512_set1_ps(kShadowOffset), _mm512_max_ps(t_all, one));
+  __m512 shadow_origin[3];
+  for (int a = 0; a < 3; ++a) shadow_origin[a] = _mm512_add_ps(point[a], _mm512_mul_ps(offset, normal[a]));
+  for (const Light& light : shader.lights) {
+    __m512 to_light[3];
+    for (int a = 0; a < 3; ++a) to_light[a] = _mm512_sub_ps(_mm512_set1_ps(light.position[a]), point[a]);
+    const __m512 distance2 = _mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(to_light[0], to_light[0]), _mm512_mul_ps(to_light[1], to_light[1])),
+        _mm512_mul_ps(to_light[2], to_light[2]));
+    const __m512 distance = _mm512_sqrt_ps(distance2);
+    const __m512 n_dot_l = _mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(normal[0], to_light[0]), _mm512_mul_ps(normal[1], to_light[1])),
+        _mm512_mul_ps(normal[2], to_light[2]));
+    // cos / d^2 with the unnormalised vector: (n . l) / (|l| d^2); 0 for a surface facing away.
+    __m512 weight = _mm512_maskz_mov_ps(
+        textured, _mm512_div_ps(_mm512_max_ps(zero, n_dot_l), _mm512_mul_ps(distance2, distance)));
+    const __mmask16 facing = _mm512_cmp_ps_mask(weight, zero, _CMP_GT_OQ);
+    if (facing == 0) continue;  // adds +0 to every lane
+    if (shader.shadows) {
+      alignas(64) int shadow_valid[kPacketSize];
+      RTCRay16 shadow_ray;
+      _mm512_store_si512(shadow_valid, _mm512_maskz_mov_epi32(facing, _mm512_set1_epi32(-1)));
+      _mm512_store_ps(shadow_ray.org_x, shadow_origin[0]);
+      _mm512_store_ps(shadow_ray.org_y, shadow_origin[1]);
+      _mm512_store_ps(shadow_ray.org_z, shadow_origin[2]);
+      // Unnormalised toward the light: the light sits at t = 1; stop just short of it.
+      _mm512_store_ps(shadow_ray.dir_x, _mm512_sub_ps(_mm512_set1_ps(light.position[0]), shadow_origin[0]));
+      _mm512_store_ps(shadow_ray.dir_y, _mm512_sub_ps(_mm512_set1_ps(light.position[1]), shadow_origin[1]));
+      _mm512_store_ps(shadow_ray.dir_z, _mm512_sub_ps(_mm512_set1_ps(light.position[2]), shadow_origin[2]));
+      _mm512_store_ps(shadow_ray.tnear, zero);
+      _mm512_store_ps(shadow_ray.tfar, _mm512_set1_ps(1.0f - kShadowOffset));
+      _mm512_store_ps(shadow_ray.time, zero);
+      _mm512_store_si512(shadow_ray.mask, _mm512_set1_epi32(-1));
+      _mm512_store_si512(shadow_ray.id, _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+      _mm512_store_si512(shadow_ray.flags, _mm512_setzero_si512());
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // a 4x4 block's rays toward one light
+      rtcOccluded16(shadow_valid, shader.scene, &context, &shadow_ray);
+      // Embree sets tfar to -inf when occluded.
+      weight = _mm512_mask_mov_ps(weight, _mm512_cmp_ps_mask(_mm512_load_ps(shadow_ray.tfar), zero, _CMP_NGE_UQ), zero);
+    }
+    for (int c = 0; c < kChannels; ++c) {
+      irradiance[c] = _mm512_add_ps(irradiance[c], _mm512_mul_ps(_mm512_set1_ps(light.intensity[c]), weight));
+    }
+  }
+  // Lanes without a textured hit add +0, which leaves the sum's bits unchanged.
+  for (int c = 0; c < kChannels; ++c) {
+    _mm512_storeu_ps(sum[c], _mm512_mask_add_ps(total[c], textured, total[c], _mm512_mul_ps(albedo[c], irradiance[c])));
+  }
+}
+#endif
+
 // Adds the radiance of the 16 rays of `packet` (after rtcIntersect16) to `sum`.
 // `footprint_per_depth` is the width of one sample on a fronto-parallel surface at 1 m depth.
 // Laid out as structure-of-arrays over the 16 lanes with branch-free arithmetic, so that the
@@ -518,8 +659,12 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
     } else {
       ShadeBakedPacketAvx512<false>(shader, packet, valid, footprint_per_depth, sum);
     }
-    return;
+  } else if (shader.grey) {
+    ShadeExactPacketAvx512<true>(shader, packet, valid, footprint_per_depth, sum);
+  } else {
+    ShadeExactPacketAvx512<false>(shader, packet, valid, footprint_per_depth, sum);
   }
+  return;
 #elif defined(__AVX2__)
   if (shader.lightmaps != nullptr) {
     if (shader.grey) {
@@ -692,6 +837,8 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
       }
       RTCIntersectContext context;
       rtcInitIntersectContext(&context);
+      // A 4x4 block's rays toward one point light start close together and converge.
+      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       rtcOccluded16(shadow_valid, shader.scene, &context, &shadow_ray);
       for (int i = 0; i < kPacketSize; ++i) {
         if (!(shadow_ray.tfar[i] >= 0)) weight[i] = 0;  // Embree sets tfar to -inf when occluded
