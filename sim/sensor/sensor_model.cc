@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+#include <memory>
+#include <mutex>
 #include <opencv2/core/utility.hpp>
 
+#include "sim/sensor/normal_quantile.h"
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 
@@ -21,13 +23,6 @@ std::uint64_t Mix(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-// A standard normal from one 64-bit hash (Box-Muller on its two 32-bit halves).
-double NormalFromHash(std::uint64_t h) {
-  const double u1 = (static_cast<double>(h >> 32) + 0.5) * (1.0 / 4294967296.0);
-  const double u2 = (static_cast<double>(h & 0xFFFFFFFFull) + 0.5) * (1.0 / 4294967296.0);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
 // Stream keys: the frame gain stream must not coincide with any camera's pixel stream.
 constexpr std::uint64_t kGainStream = 0x6761696Eull;   // "gain"
 constexpr std::uint64_t kPixelStream = 0x70697865ull;  // "pixe"
@@ -38,11 +33,6 @@ std::uint64_t StreamKey(std::uint64_t seed, std::uint64_t stream, int frame_inde
   key = Mix(key ^ (static_cast<std::uint64_t>(static_cast<std::uint32_t>(frame_index)) + kGolden));
   key = Mix(key ^ (static_cast<std::uint64_t>(static_cast<std::uint32_t>(camera_index)) + 3 * kGolden));
   return key;
-}
-
-std::uint8_t Encode(double linear, double inverse_gamma) {
-  const double clamped = std::clamp(linear, 0.0, 1.0);
-  return static_cast<std::uint8_t>(std::lround(std::pow(clamped, inverse_gamma) * 255.0));
 }
 
 }  // namespace
@@ -108,7 +98,26 @@ double FrameGain(const SensorOptions& options, std::uint64_t seed, int frame_ind
   return options.gain * std::max(0.0, 1.0 + jitter);
 }
 
-SensorModel::SensorModel(SensorOptions options) : options_(std::move(options)) { options_.Check(); }
+namespace {
+SensorOptions Checked(SensorOptions options) {
+  options.Check();
+  return options;
+}
+}  // namespace
+
+SensorModel::SensorModel(SensorOptions options) : options_(Checked(std::move(options))), encoder_(1.0 / options_.gamma) {}
+
+std::shared_ptr<const cv::Mat> SensorModel::VignettingTable(int width, int height) const {
+  const std::lock_guard<std::mutex> lock(vignetting_mutex_);
+  if (vignetting_ == nullptr || vignetting_->cols != width || vignetting_->rows != height) {
+    auto table = std::make_shared<cv::Mat>(height, width, CV_64FC1);
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) table->at<double>(y, x) = VignettingFactor(options_.vignetting, x, y, width, height);
+    }
+    vignetting_ = std::move(table);
+  }
+  return vignetting_;
+}
 
 cv::Mat SensorModel::Apply(const cv::Mat& radiance, std::uint64_t seed, int frame_index, int camera_index) const {
   LB_CHECK(radiance.type() == CV_32FC3 || (radiance.type() == CV_32FC1 && !options_.rgb),
@@ -117,11 +126,11 @@ cv::Mat SensorModel::Apply(const cv::Mat& radiance, std::uint64_t seed, int fram
   const int width = radiance.cols, height = radiance.rows;
   const int channels = options_.rgb ? 3 : 1;
   cv::Mat out(height, width, options_.rgb ? CV_8UC3 : CV_8UC1);
-  const double inverse_gamma = 1.0 / options_.gamma;
   const double gain = FrameGain(options_, seed, frame_index);
   const double full_well = options_.full_well_e;
   const double read_variance = options_.read_noise_e * options_.read_noise_e;
   const std::uint64_t key = StreamKey(seed, kPixelStream, frame_index, camera_index);
+  const std::shared_ptr<const cv::Mat> vignetting = VignettingTable(width, height);
 
   // Rows are independent and every pixel draws its own hash, so the parallel loop is bit-identical
   // to a serial one.
@@ -140,16 +149,16 @@ cv::Mat SensorModel::Apply(const cv::Mat& radiance, std::uint64_t seed, int fram
           values[0] = 0.2126 * in[x][0] + 0.7152 * in[x][1] + 0.0722 * in[x][2];
         }
         if (!options_.enabled) {
-          for (int c = 0; c < channels; ++c) row[x * channels + c] = Encode(values[c], inverse_gamma);
+          for (int c = 0; c < channels; ++c) row[x * channels + c] = encoder_.Encode(values[c]);
           continue;
         }
-        const double exposure = gain * VignettingFactor(options_.vignetting, x, y, width, height);
+        const double exposure = gain * vignetting->at<double>(y, x);
         const std::uint64_t pixel = static_cast<std::uint64_t>(y) * width + x;
         for (int c = 0; c < channels; ++c) {
           const double electrons = std::max(0.0, values[c] * exposure * full_well);
           const double noise = NormalFromHash(Mix(key + (pixel * 4 + c + 1) * kGolden));
           const double noisy = electrons + std::sqrt(electrons + read_variance) * noise;
-          row[x * channels + c] = Encode(noisy / full_well, inverse_gamma);
+          row[x * channels + c] = encoder_.Encode(noisy / full_well);
         }
       }
     }

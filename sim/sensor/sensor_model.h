@@ -8,9 +8,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
+
+#include "sim/sensor/gamma_encoder.h"
 
 namespace loopbench::sim {
 
@@ -65,15 +69,23 @@ class SensorModel {
 
   // radiance: CV_32FC3 linear RGB (R, G, B channel order), 1.0 = full scale, or CV_32FC1
   // linear luminance (grey output only). Returns CV_8UC1 (grey, from the luminance
-  // 0.2126 R + 0.7152 G + 0.0722 B of linear RGB), or CV_8UC3 BGR when options.rgb. The noise of each pixel and channel is a counter-based hash of (seed,
-  // frame_index, camera_index, pixel, channel), so the output never depends on thread count or
-  // order. camera_index: 0 left, 1 right.
+  // 0.2126 R + 0.7152 G + 0.0722 B of linear RGB), or CV_8UC3 BGR when options.rgb. The noise
+  // of each pixel and channel is a counter-based hash of (seed, frame_index, camera_index,
+  // pixel, channel) (normal_quantile.h), so the output never depends on thread count or order.
+  // camera_index: 0 left, 1 right.
   cv::Mat Apply(const cv::Mat& radiance, std::uint64_t seed, int frame_index, int camera_index) const;
 
   const SensorOptions& options() const { return options_; }
 
  private:
+  // VignettingFactor() of every pixel of a width x height image, computed at the first frame of
+  // that size (the same values, without two divisions per pixel and frame).
+  std::shared_ptr<const cv::Mat> VignettingTable(int width, int height) const;
+
   SensorOptions options_;
+  GammaEncoder encoder_;  // of 1 / options_.gamma
+  mutable std::mutex vignetting_mutex_;
+  mutable std::shared_ptr<const cv::Mat> vignetting_;  // CV_64FC1, of the last size asked for
 };
 
 }  // namespace loopbench::sim
