@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 
-#include "sim/sensor/normal_quantile.h"
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
 
@@ -21,6 +21,13 @@ std::uint64_t Mix(std::uint64_t z) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+// A standard normal from one 64-bit hash (Box-Muller on its two 32-bit halves).
+double NormalFromHash(std::uint64_t h) {
+  const double u1 = (static_cast<double>(h >> 32) + 0.5) * (1.0 / 4294967296.0);
+  const double u2 = (static_cast<double>(h & 0xFFFFFFFFull) + 0.5) * (1.0 / 4294967296.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 // Stream keys: the frame gain stream must not coincide with any camera's pixel stream.

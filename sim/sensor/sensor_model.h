@@ -71,7 +71,7 @@ class SensorModel {
   // linear luminance (grey output only). Returns CV_8UC1 (grey, from the luminance
   // 0.2126 R + 0.7152 G + 0.0722 B of linear RGB), or CV_8UC3 BGR when options.rgb. The noise
   // of each pixel and channel is a counter-based hash of (seed, frame_index, camera_index,
-  // pixel, channel) (normal_quantile.h), so the output never depends on thread count or order.
+  // pixel, channel), so the output never depends on thread count or order.
   // camera_index: 0 left, 1 right.
   cv::Mat Apply(const cv::Mat& radiance, std::uint64_t seed, int frame_index, int camera_index) const;
 
