@@ -307,6 +307,87 @@ struct DistinctGather {
   }
 };
 
+// The lanes of a packet that hit something, and the packet's sums with the background added to
+// the valid lanes that missed (kChannels of them: 1 for grey radiance).
+template <int kChannels>
+struct PacketLanes16 {
+  __m512i geom;
+  __mmask16 is_hit = 0;
+  __m512 total[3];
+  PacketLanes16(const Shader& shader, const RTCHit16& hit, const int* valid, float (*sum)[kPacketSize]) {
+    geom = _mm512_load_si512(hit.geomID);
+    const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
+    is_hit =
+        _mm512_mask_cmpneq_epi32_mask(lane_valid, geom, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
+    const __mmask16 misses = lane_valid & static_cast<__mmask16>(~is_hit);
+    for (int c = 0; c < kChannels; ++c) {
+      total[c] = _mm512_loadu_ps(sum[c]);
+      total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
+    }
+  }
+};
+
+// The surface seen by the lanes `mine` of a packet, all on one textured mesh: the ray, the
+// triangle's geometric normal and the albedo, as ShadePacket() computes them lane by lane. The
+// other lanes borrow lane `first`'s hit, so that every lane holds valid values.
+template <bool kGrey>
+struct MeshSurface16 {
+  __mmask16 mine;
+  int first;
+  __m512i prim;
+  __m512 u, v;
+  __m512 direction[3];  // of the ray, unnormalised
+  __m512 t;             // hit distance in ray directions (the z-depth)
+  __m512 normal[3];     // geometric, not yet facing the ray
+  __mmask16 back = 0;   // the ray sees the side against the normal
+  __m512 albedo[3];     // 1 channel (albedo[0], the luminance) when kGrey
+
+  // One float per lane of a packet field: lane `first`'s in the lanes not `mine`.
+  __m512 Own(const float* values) const { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); }
+
+  MeshSurface16(const Shader& shader, const RTCRayHit16& packet, const MeshShading& mesh, __mmask16 mine_in,
+                int first_in, float footprint_per_depth)
+      : mine(mine_in), first(first_in) {
+    static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+    const RTCRay16& ray = packet.ray;
+    const RTCHit16& hit = packet.hit;
+    const __m512 zero = _mm512_setzero_ps();
+    prim = _mm512_mask_mov_epi32(_mm512_set1_epi32(static_cast<int>(hit.primID[first])), mine,
+                                 _mm512_load_si512(hit.primID));
+    const DistinctGather<10> tri(reinterpret_cast<const float*>(mesh.triangles), 10, kTriangleFields, prim, mine, first);
+    u = Own(hit.u);
+    v = Own(hit.v);
+    direction[0] = Own(ray.dir_x);
+    direction[1] = Own(ray.dir_y);
+    direction[2] = Own(ray.dir_z);
+    t = Own(ray.tfar);
+    for (int a = 0; a < 3; ++a) normal[a] = tri.field[a];
+    const __m512 dx = direction[0], dy = direction[1], dz = direction[2];
+    const __m512 tex_u =
+        _mm512_add_ps(_mm512_add_ps(tri.field[4], _mm512_mul_ps(u, tri.field[6])), _mm512_mul_ps(v, tri.field[8]));
+    const __m512 tex_v =
+        _mm512_add_ps(_mm512_add_ps(tri.field[5], _mm512_mul_ps(u, tri.field[7])), _mm512_mul_ps(v, tri.field[9]));
+    const __m512 dir_length = _mm512_sqrt_ps(
+        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
+    const __m512 n_dot_d = _mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(normal[0], dx), _mm512_mul_ps(normal[1], dy)), _mm512_mul_ps(normal[2], dz));
+    back = _mm512_cmp_ps_mask(n_dot_d, zero, _CMP_GT_OQ);
+    const __m512 cos_incidence = _mm512_div_ps(_mm512_abs_ps(n_dot_d), dir_length);
+    // t is the z-depth (unnormalised rays), so t * footprint_per_depth is the sample's width on
+    // a surface facing the camera; tilting the surface stretches it by 1 / cos.
+    const __m512 texels =
+        _mm512_div_ps(_mm512_mul_ps(_mm512_mul_ps(t, _mm512_set1_ps(footprint_per_depth)), tri.field[3]),
+                      _mm512_max_ps(_mm512_set1_ps(kMinFootprintCos), cos_incidence));
+    __m512 lod = zero;
+    if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
+    if constexpr (kGrey) {
+      albedo[0] = mesh.albedo->SampleGrey16(tex_u, tex_v, lod);
+    } else {
+      mesh.albedo->Sample16(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2]);
+    }
+  }
+};
+
 // ShadeBakedPacketAvx2() on all sixteen lanes at once: lane by lane the same operations in
 // the same order (so the same bits as ShadePacket()), with the lightmap cells fetched once per
 // distinct cell among the lanes instead of once per lane. kGrey: shader.grey (one channel).
@@ -314,12 +395,9 @@ template <bool kGrey>
 void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, const int* valid,
                             float footprint_per_depth, float (*sum)[kPacketSize]) {
   constexpr int kChannels = kGrey ? 1 : 3;
-  const RTCRay16& ray = packet.ray;
-  const RTCHit16& hit = packet.hit;
   static_assert(sizeof(TriangleShading) == 10 * sizeof(float), "TriangleShading: 10 packed floats");
   static_assert(sizeof(TriangleLightmap) % sizeof(float) == 0, "TriangleLightmap: whole floats");
   constexpr int kMapStride = static_cast<int>(sizeof(TriangleLightmap) / sizeof(float));
-  static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
   static const int kMapFields[6] = {
       static_cast<int>(offsetof(TriangleLightmap, nu) / sizeof(float)),
       static_cast<int>(offsetof(TriangleLightmap, nv) / sizeof(float)),
@@ -332,55 +410,22 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
   const LightmapTexel& ambient = shader.lightmaps->ambient();
   const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
 
-  const __m512i geom16 = _mm512_load_si512(hit.geomID);
-  const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
-  const __mmask16 is_hit =
-      _mm512_mask_cmpneq_epi32_mask(lane_valid, geom16, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
-  const __mmask16 misses = lane_valid & static_cast<__mmask16>(~is_hit);
-  __m512 total[3];
-  for (int c = 0; c < kChannels; ++c) {
-    total[c] = _mm512_loadu_ps(sum[c]);
-    total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
-  }
+  PacketLanes16<kChannels> lanes(shader, packet.hit, valid, sum);
   __m512 result[3] = {zero, zero, zero};
-  const __m512i prim16 = _mm512_load_si512(hit.primID);
-  __mmask16 remaining = is_hit;
+  __mmask16 remaining = lanes.is_hit;
   while (remaining != 0) {
     const int first = __builtin_ctz(remaining);
-    const unsigned geom = hit.geomID[first];
-    const __mmask16 mine = _mm512_mask_cmpeq_epi32_mask(is_hit, geom16, _mm512_set1_epi32(static_cast<int>(geom)));
+    const unsigned geom = packet.hit.geomID[first];
+    const __mmask16 mine =
+        _mm512_mask_cmpeq_epi32_mask(lanes.is_hit, lanes.geom, _mm512_set1_epi32(static_cast<int>(geom)));
     remaining &= static_cast<__mmask16>(~mine);
     const MeshShading& mesh = shader.meshes[geom];
-    const Texture* texture = mesh.albedo;
-    if (texture == nullptr) continue;  // albedo 0: adds nothing
-    // Other lanes borrow lane `first`'s hit.
-    auto own = [&](const float* values) { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); };
-    const __m512i prim = _mm512_mask_mov_epi32(_mm512_set1_epi32(static_cast<int>(hit.primID[first])), mine, prim16);
-    const DistinctGather<10> tri(reinterpret_cast<const float*>(mesh.triangles), 10, kTriangleFields, prim, mine, first);
-    const __m512 u = own(hit.u), v = own(hit.v);
-    const __m512 dx = own(ray.dir_x), dy = own(ray.dir_y), dz = own(ray.dir_z), t = own(ray.tfar);
-    const __m512 nx = tri.field[0], ny = tri.field[1], nz = tri.field[2], texels_per_m = tri.field[3];
-    const __m512 tex_u =
-        _mm512_add_ps(_mm512_add_ps(tri.field[4], _mm512_mul_ps(u, tri.field[6])), _mm512_mul_ps(v, tri.field[8]));
-    const __m512 tex_v =
-        _mm512_add_ps(_mm512_add_ps(tri.field[5], _mm512_mul_ps(u, tri.field[7])), _mm512_mul_ps(v, tri.field[9]));
-    const __m512 dir_length = _mm512_sqrt_ps(
-        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
-    const __m512 n_dot_d =
-        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(nx, dx), _mm512_mul_ps(ny, dy)), _mm512_mul_ps(nz, dz));
-    const __mmask16 back = _mm512_cmp_ps_mask(n_dot_d, zero, _CMP_GT_OQ);
-    const __m512 cos_incidence = _mm512_div_ps(_mm512_abs_ps(n_dot_d), dir_length);
-    const __m512 texels =
-        _mm512_div_ps(_mm512_mul_ps(_mm512_mul_ps(t, _mm512_set1_ps(footprint_per_depth)), texels_per_m),
-                      _mm512_max_ps(cos_incidence, _mm512_set1_ps(kMinFootprintCos)));
-    __m512 lod = zero;
-    if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
-    __m512 albedo[3];
-    if constexpr (kGrey) {
-      albedo[0] = texture->SampleGrey16(tex_u, tex_v, lod);
-    } else {
-      texture->Sample16(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2]);
-    }
+    if (mesh.albedo == nullptr) continue;  // albedo 0: adds nothing
+    const MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
+    const __m512i prim = surface.prim;
+    const __m512 u = surface.u, v = surface.v;
+    const __mmask16 back = surface.back;
+    const __m512* albedo = surface.albedo;
 
     // Lightmap: bilinear on the side the ray sees, ambient where that side has no grid.
     const DistinctGather<6> map(reinterpret_cast<const float*>(shader.lightmaps->mesh(static_cast<int>(geom))),
@@ -454,7 +499,7 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
     }
   }
   // Lanes without a textured hit add +0, which leaves the sum's bits unchanged.
-  for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(total[c], result[c]));
+  for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(lanes.total[c], result[c]));
 }
 
 // StoreBlock() of grey radiance (channel 0 of the sum): per row four floats and four depths.
@@ -516,74 +561,37 @@ void ShadeExactPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
                             float footprint_per_depth, float (*sum)[kPacketSize]) {
   constexpr int kChannels = kGrey ? 1 : 3;
   const RTCRay16& ray = packet.ray;
-  const RTCHit16& hit = packet.hit;
-  static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
   const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
 
-  const __m512i geom16 = _mm512_load_si512(hit.geomID);
-  const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
-  const __mmask16 is_hit =
-      _mm512_mask_cmpneq_epi32_mask(lane_valid, geom16, _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID)));
-  const __mmask16 misses = lane_valid & static_cast<__mmask16>(~is_hit);
-  __m512 total[3];
-  for (int c = 0; c < kChannels; ++c) {
-    total[c] = _mm512_loadu_ps(sum[c]);
-    total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
-  }
-  if (is_hit == 0) {
+  PacketLanes16<kChannels> lanes(shader, packet.hit, valid, sum);
+  __m512* total = lanes.total;
+  if (lanes.is_hit == 0) {
     for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], total[c]);
     return;
   }
   // Per lane: the normal facing the ray, the hit point and the albedo (0 off textured hits).
   __m512 normal[3] = {zero, zero, zero}, point[3] = {zero, zero, zero}, albedo[3] = {zero, zero, zero};
   __mmask16 textured = 0;
-  const __m512i prim16 = _mm512_load_si512(hit.primID);
-  const __m512 t_all = _mm512_maskz_mov_ps(is_hit, _mm512_load_ps(ray.tfar));  // tfar is +inf on a miss
-  __mmask16 remaining = is_hit;
+  const __m512 t_all = _mm512_maskz_mov_ps(lanes.is_hit, _mm512_load_ps(ray.tfar));  // tfar is +inf on a miss
+  __mmask16 remaining = lanes.is_hit;
   while (remaining != 0) {
     const int first = __builtin_ctz(remaining);
-    const unsigned geom = hit.geomID[first];
-    const __mmask16 mine = _mm512_mask_cmpeq_epi32_mask(is_hit, geom16, _mm512_set1_epi32(static_cast<int>(geom)));
+    const unsigned geom = packet.hit.geomID[first];
+    const __mmask16 mine =
+        _mm512_mask_cmpeq_epi32_mask(lanes.is_hit, lanes.geom, _mm512_set1_epi32(static_cast<int>(geom)));
     remaining &= static_cast<__mmask16>(~mine);
     const MeshShading& mesh = shader.meshes[geom];
-    const Texture* texture = mesh.albedo;
-    if (texture == nullptr) continue;  // albedo 0: adds nothing, whatever the light
+    if (mesh.albedo == nullptr) continue;  // albedo 0: adds nothing, whatever the light
     textured |= mine;
-    auto own = [&](const float* values) { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); };
-    const __m512i prim = _mm512_mask_mov_epi32(_mm512_set1_epi32(static_cast<int>(hit.primID[first])), mine, prim16);
-    const DistinctGather<10> tri(reinterpret_cast<const float*>(mesh.triangles), 10, kTriangleFields, prim, mine, first);
-    const __m512 u = own(hit.u), v = own(hit.v);
-    const __m512 dx = own(ray.dir_x), dy = own(ray.dir_y), dz = own(ray.dir_z);
-    const __m512 t = _mm512_mask_mov_ps(_mm512_set1_ps(t_all[first]), mine, t_all);
-    const __m512 tex_u =
-        _mm512_add_ps(_mm512_add_ps(tri.field[4], _mm512_mul_ps(u, tri.field[6])), _mm512_mul_ps(v, tri.field[8]));
-    const __m512 tex_v =
-        _mm512_add_ps(_mm512_add_ps(tri.field[5], _mm512_mul_ps(u, tri.field[7])), _mm512_mul_ps(v, tri.field[9]));
-    const __m512 dir_length = _mm512_sqrt_ps(
-        _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
-    const __m512 n_dot_d = _mm512_add_ps(
-        _mm512_add_ps(_mm512_mul_ps(tri.field[0], dx), _mm512_mul_ps(tri.field[1], dy)), _mm512_mul_ps(tri.field[2], dz));
-    const __mmask16 back = _mm512_cmp_ps_mask(n_dot_d, zero, _CMP_GT_OQ);
-    const __m512 flip = _mm512_mask_blend_ps(back, one, _mm512_set1_ps(-1.0f));  // face the ray
-    const __m512 cos_incidence = _mm512_div_ps(_mm512_abs_ps(n_dot_d), dir_length);
-    const __m512 texels =
-        _mm512_div_ps(_mm512_mul_ps(_mm512_mul_ps(t, _mm512_set1_ps(footprint_per_depth)), tri.field[3]),
-                      _mm512_max_ps(_mm512_set1_ps(kMinFootprintCos), cos_incidence));
-    __m512 lod = zero;
-    if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
-    __m512 rgb[3];
-    if constexpr (kGrey) {
-      rgb[0] = texture->SampleGrey16(tex_u, tex_v, lod);
-    } else {
-      texture->Sample16(tex_u, tex_v, lod, &rgb[0], &rgb[1], &rgb[2]);
-    }
-    const __m512 d[3] = {dx, dy, dz};
+    const MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
+    const __m512 flip = _mm512_mask_blend_ps(surface.back, one, _mm512_set1_ps(-1.0f));  // face the ray
     const float* origin[3] = {ray.org_x, ray.org_y, ray.org_z};
     for (int a = 0; a < 3; ++a) {
-      normal[a] = _mm512_mask_mov_ps(normal[a], mine, _mm512_mul_ps(tri.field[a], flip));
-      point[a] = _mm512_mask_mov_ps(point[a], mine, _mm512_add_ps(own(origin[a]), _mm512_mul_ps(t, d[a])));
+      normal[a] = _mm512_mask_mov_ps(normal[a], mine, _mm512_mul_ps(surface.normal[a], flip));
+      point[a] = _mm512_mask_mov_ps(point[a], mine,
+                                    _mm512_add_ps(surface.Own(origin[a]), _mm512_mul_ps(surface.t, surface.direction[a])));
     }
-    for (int c = 0; c < kChannels; ++c) albedo[c] = _mm512_mask_mov_ps(albedo[c], mine, rgb[c]);
+    for (int c = 0; c < kChannels; ++c) albedo[c] = _mm512_mask_mov_ps(albedo[c], mine, surface.albedo[c]);
   }
   if (textured == 0) {
     for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], total[c]);
