@@ -562,35 +562,48 @@ class Texture {
     }
     return out;
   }
-  // SampleLevel() with each lane on its own level (index into levels_, at most kMaxTableLevels).
-  Vec16x3 SampleLevel16(__m512i level, __m512 u, __m512 v) const {
+  // Each lane's sample position on its own level (index into levels_, at most
+  // kMaxTableLevels): the texel (x0, y0) below and left of it, wrapped, the bilinear weights
+  // toward the next texels and the level's wrap masks.
+  struct LevelPosition16 {
+    __m512i x0, y0, mask_x, mask_y;
+    __m512 tx, ty;
+  };
+  LevelPosition16 Position16(__m512i level, __m512 u, __m512 v) const {
     const __m512 half = _mm512_set1_ps(0.5f);
     const __m512 width_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.width_f));
     const __m512 height_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.height_f));
-    const __m512i mask_x = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_x));
-    const __m512i mask_y = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_y));
-    const __m512i shift = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.width_shift));
-    const __m512i offset = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.offset));
+    LevelPosition16 p;
+    p.mask_x = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_x));
+    p.mask_y = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_y));
     const __m512 x = _mm512_sub_ps(_mm512_mul_ps(u, width_f), half);
     const __m512 y = _mm512_sub_ps(_mm512_mul_ps(v, height_f), half);
     const __m512 fx = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);  // exact: = FloorToInt
     const __m512 fy = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    const __m512i ix = _mm512_cvttps_epi32(fx), iy = _mm512_cvttps_epi32(fy);
-    const __m512 tx = _mm512_sub_ps(x, fx), ty = _mm512_sub_ps(y, fy);
+    p.x0 = _mm512_and_si512(_mm512_cvttps_epi32(fx), p.mask_x);
+    p.y0 = _mm512_and_si512(_mm512_cvttps_epi32(fy), p.mask_y);
+    p.tx = _mm512_sub_ps(x, fx);
+    p.ty = _mm512_sub_ps(y, fy);
+    return p;
+  }
+  // SampleLevel() with each lane on its own level.
+  Vec16x3 SampleLevel16(__m512i level, __m512 u, __m512 v) const {
+    const LevelPosition16 p = Position16(level, u, v);
+    const __m512i shift = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.width_shift));
+    const __m512i offset = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.offset));
     const __m512i one = _mm512_set1_epi32(1);
-    const __m512i x0 = _mm512_and_si512(ix, mask_x), y0 = _mm512_and_si512(iy, mask_y);
-    const __m512i x1 = _mm512_and_si512(_mm512_add_epi32(x0, one), mask_x);
-    const __m512i y1 = _mm512_and_si512(_mm512_add_epi32(y0, one), mask_y);
-    const __m512i row0 = _mm512_add_epi32(offset, _mm512_sllv_epi32(y0, shift));
+    const __m512i x1 = _mm512_and_si512(_mm512_add_epi32(p.x0, one), p.mask_x);
+    const __m512i y1 = _mm512_and_si512(_mm512_add_epi32(p.y0, one), p.mask_y);
+    const __m512i row0 = _mm512_add_epi32(offset, _mm512_sllv_epi32(p.y0, shift));
     const __m512i row1 = _mm512_add_epi32(offset, _mm512_sllv_epi32(y1, shift));
     const std::uint32_t* texels = texels_.data() + base_;
-    const Vec16x3 a = Fetch16(texels, _mm512_add_epi32(row0, x0)), b = Fetch16(texels, _mm512_add_epi32(row0, x1));
-    const Vec16x3 c = Fetch16(texels, _mm512_add_epi32(row1, x0)), d = Fetch16(texels, _mm512_add_epi32(row1, x1));
+    const Vec16x3 a = Fetch16(texels, _mm512_add_epi32(row0, p.x0)), b = Fetch16(texels, _mm512_add_epi32(row0, x1));
+    const Vec16x3 c = Fetch16(texels, _mm512_add_epi32(row1, p.x0)), d = Fetch16(texels, _mm512_add_epi32(row1, x1));
     Vec16x3 out;
     for (int k = 0; k < 3; ++k) {
-      const __m512 top = Lerp16(a.c[k], b.c[k], tx);
-      const __m512 bottom = Lerp16(c.c[k], d.c[k], tx);
-      out.c[k] = Lerp16(top, bottom, ty);
+      const __m512 top = Lerp16(a.c[k], b.c[k], p.tx);
+      const __m512 bottom = Lerp16(c.c[k], d.c[k], p.tx);
+      out.c[k] = Lerp16(top, bottom, p.ty);
     }
     return out;
   }
@@ -601,24 +614,14 @@ class Texture {
     __m512 tx, ty;
   };
   GreyFootprint16 GreyFootprint(__m512i level, __m512 u, __m512 v) const {
-    const __m512 half = _mm512_set1_ps(0.5f);
-    const __m512 width_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.width_f));
-    const __m512 height_f = _mm512_permutexvar_ps(level, _mm512_loadu_ps(table_.height_f));
-    const __m512i mask_x = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_x));
-    const __m512i mask_y = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.mask_y));
+    const LevelPosition16 p = Position16(level, u, v);
     const __m512i stride = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.grey_stride));
     const __m512i offset = _mm512_permutexvar_epi32(level, _mm512_loadu_si512(table_.grey_offset));
-    const __m512 x = _mm512_sub_ps(_mm512_mul_ps(u, width_f), half);
-    const __m512 y = _mm512_sub_ps(_mm512_mul_ps(v, height_f), half);
-    const __m512 fx = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);  // exact: = FloorToInt
-    const __m512 fy = _mm512_roundscale_ps(y, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    const __m512i x0 = _mm512_and_si512(_mm512_cvttps_epi32(fx), mask_x);
-    const __m512i y0 = _mm512_and_si512(_mm512_cvttps_epi32(fy), mask_y);
     GreyFootprint16 footprint;
     footprint.byte_index =
-        _mm512_add_epi32(_mm512_add_epi32(offset, _mm512_mullo_epi32(y0, stride)), _mm512_add_epi32(x0, x0));
-    footprint.tx = _mm512_sub_ps(x, fx);
-    footprint.ty = _mm512_sub_ps(y, fy);
+        _mm512_add_epi32(_mm512_add_epi32(offset, _mm512_mullo_epi32(p.y0, stride)), _mm512_add_epi32(p.x0, p.x0));
+    footprint.tx = p.tx;
+    footprint.ty = p.ty;
     return footprint;
   }
   // `words`: each lane's four bytes (x0, y0), (x0, y1), (x1, y0), (x1, y1), decoded like Decode().
