@@ -112,33 +112,9 @@ class Texture {
   // every lane (the same operations in the same order); else returns false and writes nothing.
   // Only in AVX2 builds (the renderer's SoA shading).
   bool Sample8(__m256 u, __m256 v, __m256 lod, __m256* r, __m256* g, __m256* b) const {
-    const __m256 limit = _mm256_set1_ps(max_repeats_);
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
-    // Within max_repeats_ also means finite (NaN and inf fail the ordered comparison).
-    const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(u, abs_mask), limit, _CMP_LT_OQ),
-                                        _mm256_cmp_ps(_mm256_and_ps(v, abs_mask), limit, _CMP_LT_OQ));
-    if (_mm256_movemask_ps(inside) != 0xFF) return false;
-    const int last = static_cast<int>(levels_.size()) - 1;
-    const __m256 positive = _mm256_cmp_ps(lod, _mm256_setzero_ps(), _CMP_GT_OQ);
-    const int positive_bits = _mm256_movemask_ps(positive);
     int level;
-    if (positive_bits == 0) {
-      level = -1;  // level 0 alone
-    } else if (positive_bits != 0xFF) {
-      return false;
-    } else {
-      const __m256 at_last = _mm256_cmp_ps(lod, _mm256_set1_ps(static_cast<float>(last)), _CMP_GE_OQ);
-      const int last_bits = _mm256_movemask_ps(at_last);
-      if (last_bits == 0xFF) {
-        level = last;
-      } else if (last_bits != 0) {
-        return false;
-      } else {
-        const __m256i floor = _mm256_cvttps_epi32(lod);  // lod > 0: truncation is floor
-        level = _mm256_cvtsi256_si32(floor);
-        if (_mm256_movemask_epi8(_mm256_cmpeq_epi32(floor, _mm256_set1_epi32(level))) != -1) return false;
-      }
-    }
+    if (!CommonLevel8(u, v, lod, &level)) return false;
+    const int last = static_cast<int>(levels_.size()) - 1;
     Vec8x3 out;
     if (level < 0 || level == last) {
       out = SampleLevel8(levels_[level < 0 ? 0 : last], u, v);
@@ -158,30 +134,9 @@ class Texture {
   // (as Sample8()): writes grey with exactly the bits of SampleGrey() and returns true, else
   // returns false and writes nothing.
   bool SampleGrey8(__m256 u, __m256 v, __m256 lod, __m256* grey) const {
-    const __m256 limit = _mm256_set1_ps(max_repeats_);
-    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
-    const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(u, abs_mask), limit, _CMP_LT_OQ),
-                                        _mm256_cmp_ps(_mm256_and_ps(v, abs_mask), limit, _CMP_LT_OQ));
-    if (_mm256_movemask_ps(inside) != 0xFF) return false;
-    const int last = static_cast<int>(levels_.size()) - 1;
-    const int positive_bits = _mm256_movemask_ps(_mm256_cmp_ps(lod, _mm256_setzero_ps(), _CMP_GT_OQ));
     int level;
-    if (positive_bits == 0) {
-      level = -1;  // level 0 alone
-    } else if (positive_bits != 0xFF) {
-      return false;
-    } else {
-      const int last_bits = _mm256_movemask_ps(_mm256_cmp_ps(lod, _mm256_set1_ps(static_cast<float>(last)), _CMP_GE_OQ));
-      if (last_bits == 0xFF) {
-        level = last;
-      } else if (last_bits != 0) {
-        return false;
-      } else {
-        const __m256i floor = _mm256_cvttps_epi32(lod);  // lod > 0: truncation is floor
-        level = _mm256_cvtsi256_si32(floor);
-        if (_mm256_movemask_epi8(_mm256_cmpeq_epi32(floor, _mm256_set1_epi32(level))) != -1) return false;
-      }
-    }
+    if (!CommonLevel8(u, v, lod, &level)) return false;
+    const int last = static_cast<int>(levels_.size()) - 1;
     if (level < 0 || level == last) {
       *grey = SampleGreyLevel8(levels_[level < 0 ? 0 : last], u, v);
     } else {
@@ -468,6 +423,33 @@ class Texture {
 #endif
 
 #if defined(__AVX2__)
+  // The branch of Sample() that all eight points take, when they take the same one and need no
+  // Reduce(): *level is -1 for level 0 alone, the last level alone, or floor(lod) blended with
+  // the next one. False (nothing to do in SIMD) otherwise.
+  bool CommonLevel8(__m256 u, __m256 v, __m256 lod, int* level) const {
+    const __m256 limit = _mm256_set1_ps(max_repeats_);
+    const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF));
+    // Within max_repeats_ also means finite (NaN and inf fail the ordered comparison).
+    const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(_mm256_and_ps(u, abs_mask), limit, _CMP_LT_OQ),
+                                        _mm256_cmp_ps(_mm256_and_ps(v, abs_mask), limit, _CMP_LT_OQ));
+    if (_mm256_movemask_ps(inside) != 0xFF) return false;
+    const int last = static_cast<int>(levels_.size()) - 1;
+    const int positive_bits = _mm256_movemask_ps(_mm256_cmp_ps(lod, _mm256_setzero_ps(), _CMP_GT_OQ));
+    if (positive_bits == 0) {
+      *level = -1;  // level 0 alone
+      return true;
+    }
+    if (positive_bits != 0xFF) return false;
+    const int last_bits = _mm256_movemask_ps(_mm256_cmp_ps(lod, _mm256_set1_ps(static_cast<float>(last)), _CMP_GE_OQ));
+    if (last_bits == 0xFF) {
+      *level = last;
+      return true;
+    }
+    if (last_bits != 0) return false;
+    const __m256i floor = _mm256_cvttps_epi32(lod);  // lod > 0: truncation is floor
+    *level = _mm256_cvtsi256_si32(floor);
+    return _mm256_movemask_epi8(_mm256_cmpeq_epi32(floor, _mm256_set1_epi32(*level))) == -1;
+  }
   struct Vec8x3 {
     __m256 c[3];  // r, g, b of eight points
   };
