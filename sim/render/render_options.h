@@ -26,8 +26,8 @@ struct RenderOptions {
   // Render luminance (0.2126 R + 0.7152 G + 0.0722 B, one channel) instead of linear RGB, so
   // that shading reads and writes one channel (and the texture's grey copy: Texture::SampleGrey),
   // when the scene's lights and ambient term are grey (with coloured lighting the renderer
-  // keeps RGB and the sensor takes the luminance). Not a JSON key: the render and bench
-  // commands set it from the sensor's output (!sensor.rgb).
+  // keeps RGB and the sensor takes the luminance). Not a JSON key: ReadSimOptions sets it from
+  // the sensor's output (!sensor.rgb) for the render and bench commands.
   bool grey_radiance = false;
   void Check() const;      // InputError naming the field, source "render options"
 };
