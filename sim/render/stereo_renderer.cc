@@ -325,6 +325,20 @@ struct PacketLanes16 {
       total[c] = _mm512_mask_add_ps(total[c], misses, total[c], _mm512_set1_ps(shader.background[c]));
     }
   }
+  // Calls visit(mesh, mine, first) once per distinct textured mesh among the hit lanes: `mine`
+  // its lanes, `first` the lowest of them. Meshes without albedo add nothing and are skipped.
+  template <class Visit>
+  void ForEachTexturedMesh(const Shader& shader, const RTCHit16& hit, Visit&& visit) const {
+    __mmask16 remaining = is_hit;
+    while (remaining != 0) {
+      const int first = __builtin_ctz(remaining);
+      const __mmask16 mine =
+          _mm512_mask_cmpeq_epi32_mask(is_hit, geom, _mm512_set1_epi32(static_cast<int>(hit.geomID[first])));
+      remaining &= static_cast<__mmask16>(~mine);
+      const MeshShading& mesh = shader.meshes[hit.geomID[first]];
+      if (mesh.albedo != nullptr) visit(mesh, mine, first);
+    }
+  }
 };
 
 // The surface seen by the lanes `mine` of a packet, all on one textured mesh: the ray, the
@@ -412,15 +426,8 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
 
   PacketLanes16<kChannels> lanes(shader, packet.hit, valid, sum);
   __m512 result[3] = {zero, zero, zero};
-  __mmask16 remaining = lanes.is_hit;
-  while (remaining != 0) {
-    const int first = __builtin_ctz(remaining);
-    const unsigned geom = packet.hit.geomID[first];
-    const __mmask16 mine =
-        _mm512_mask_cmpeq_epi32_mask(lanes.is_hit, lanes.geom, _mm512_set1_epi32(static_cast<int>(geom)));
-    remaining &= static_cast<__mmask16>(~mine);
-    const MeshShading& mesh = shader.meshes[geom];
-    if (mesh.albedo == nullptr) continue;  // albedo 0: adds nothing
+  lanes.ForEachTexturedMesh(shader, packet.hit, [&](const MeshShading& mesh, __mmask16 mine, int first) {
+    const int geom = static_cast<int>(packet.hit.geomID[first]);
     const MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
     const __m512i prim = surface.prim;
     const __m512 u = surface.u, v = surface.v;
@@ -428,7 +435,7 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
     const __m512* albedo = surface.albedo;
 
     // Lightmap: bilinear on the side the ray sees, ambient where that side has no grid.
-    const DistinctGather<6> map(reinterpret_cast<const float*>(shader.lightmaps->mesh(static_cast<int>(geom))),
+    const DistinctGather<6> map(reinterpret_cast<const float*>(shader.lightmaps->mesh(geom)),
                                 kMapStride, kMapFields, prim, mine, first);
     const __m512i nu = _mm512_castps_si512(map.field[0]), nv = _mm512_castps_si512(map.field[1]);
     const __m512i grid = _mm512_castps_si512(_mm512_mask_blend_ps(back, map.field[4], map.field[5]));
@@ -497,7 +504,7 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
       e = _mm512_mask_blend_ps(with_grid, _mm512_set1_ps((&ambient.r)[c]), e);
       result[c] = _mm512_mask_mul_ps(result[c], mine, albedo[c], e);
     }
-  }
+  });
   // Lanes without a textured hit add +0, which leaves the sum's bits unchanged.
   for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(lanes.total[c], result[c]));
 }
@@ -573,15 +580,7 @@ void ShadeExactPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
   __m512 normal[3] = {zero, zero, zero}, point[3] = {zero, zero, zero}, albedo[3] = {zero, zero, zero};
   __mmask16 textured = 0;
   const __m512 t_all = _mm512_maskz_mov_ps(lanes.is_hit, _mm512_load_ps(ray.tfar));  // tfar is +inf on a miss
-  __mmask16 remaining = lanes.is_hit;
-  while (remaining != 0) {
-    const int first = __builtin_ctz(remaining);
-    const unsigned geom = packet.hit.geomID[first];
-    const __mmask16 mine =
-        _mm512_mask_cmpeq_epi32_mask(lanes.is_hit, lanes.geom, _mm512_set1_epi32(static_cast<int>(geom)));
-    remaining &= static_cast<__mmask16>(~mine);
-    const MeshShading& mesh = shader.meshes[geom];
-    if (mesh.albedo == nullptr) continue;  // albedo 0: adds nothing, whatever the light
+  lanes.ForEachTexturedMesh(shader, packet.hit, [&](const MeshShading& mesh, __mmask16 mine, int first) {
     textured |= mine;
     const MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
     const __m512 flip = _mm512_mask_blend_ps(surface.back, one, _mm512_set1_ps(-1.0f));  // face the ray
@@ -592,7 +591,7 @@ void ShadeExactPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
                                     _mm512_add_ps(surface.Own(origin[a]), _mm512_mul_ps(surface.t, surface.direction[a])));
     }
     for (int c = 0; c < kChannels; ++c) albedo[c] = _mm512_mask_mov_ps(albedo[c], mine, surface.albedo[c]);
-  }
+  });
   if (textured == 0) {
     for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], total[c]);
     return;
@@ -759,7 +758,7 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
   }
 
   // Texture fetches, per lane; all the packet's loads are started first (see Texture::Prefetch).
-  for (int i = 0; i < kPacketSize; ++i) {
+  for (int i = 0; !shader.grey && i < kPacketSize; ++i) {  // (the colour texels)
     if (textures[i] != nullptr) textures[i]->Prefetch(tex_u[i], tex_v[i], lod[i]);
   }
   if (shader.lightmaps != nullptr) {
@@ -767,25 +766,28 @@ void ShadePacket(const Shader& shader, const RTCRayHit16& packet, const int* val
       if (lit[i] != 0) shader.lightmaps->Prefetch(lightmaps[i][hit.primID[i]], back[i], hit.u[i], hit.v[i]);
     }
   }
-  for (int i = 0; shader.grey && i < kPacketSize; ++i) {
-    alb_r[i] = textures[i] != nullptr ? textures[i]->SampleGrey(tex_u[i], tex_v[i], lod[i]) : 0.0f;
-  }
-  for (int i = 0; !shader.grey && i < kPacketSize; i += 4) {
-    const Texture* texture = textures[i];
-    if (texture != nullptr && textures[i + 1] == texture && textures[i + 2] == texture && textures[i + 3] == texture) {
-      // A row of the 4x4 block on one material: four samples at once.
-      texture->Sample4(tex_u + i, tex_v + i, lod + i, alb_r + i, alb_g + i, alb_b + i);
-      continue;
+  if (shader.grey) {
+    for (int i = 0; i < kPacketSize; ++i) {
+      alb_r[i] = textures[i] != nullptr ? textures[i]->SampleGrey(tex_u[i], tex_v[i], lod[i]) : 0.0f;
     }
-    for (int k = i; k < i + 4; ++k) {
-      if (textures[k] == nullptr) {
-        alb_r[k] = alb_g[k] = alb_b[k] = 0;
+  } else {
+    for (int i = 0; i < kPacketSize; i += 4) {
+      const Texture* texture = textures[i];
+      if (texture != nullptr && textures[i + 1] == texture && textures[i + 2] == texture && textures[i + 3] == texture) {
+        // A row of the 4x4 block on one material: four samples at once.
+        texture->Sample4(tex_u + i, tex_v + i, lod + i, alb_r + i, alb_g + i, alb_b + i);
         continue;
       }
-      const Rgb texel = textures[k]->Sample(tex_u[k], tex_v[k], lod[k]);
-      alb_r[k] = texel.r;
-      alb_g[k] = texel.g;
-      alb_b[k] = texel.b;
+      for (int k = i; k < i + 4; ++k) {
+        if (textures[k] == nullptr) {
+          alb_r[k] = alb_g[k] = alb_b[k] = 0;
+          continue;
+        }
+        const Rgb texel = textures[k]->Sample(tex_u[k], tex_v[k], lod[k]);
+        alb_r[k] = texel.r;
+        alb_g[k] = texel.g;
+        alb_b[k] = texel.b;
+      }
     }
   }
 
@@ -915,8 +917,7 @@ StereoRenderer::StereoRenderer(const Scene& scene, const geometry::StereoRig& ri
   for (const PointLight& light : scene.lights) grey_lighting = grey_lighting && is_grey(light.intensity);
   shader.grey = options_.grey_radiance && grey_lighting;
   if (shader.grey) {
-    // Rec. 709 weights, as Texture::SampleGrey and the sensor model.
-    shader.background[0] = 0.2126f * scene.background.r + 0.7152f * scene.background.g + 0.0722f * scene.background.b;
+    shader.background[0] = Luminance(scene.background);
   }
 }
 

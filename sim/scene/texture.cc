@@ -27,11 +27,10 @@ int Wrap(int i, int n) {
   return m < 0 ? m + n : m;
 }
 
-// The luminance of linear RGB (Rec. 709 weights, as the sensor model's grey) of the channels
-// clamped to [0, 1] like Encode() clamps them.
-float Luminance(const Rgb& t) {
+// The luminance of the channels clamped to [0, 1], as Encode() clamps each of them.
+float ClampedLuminance(const Rgb& t) {
   auto clamp01 = [](float x) { return x > 0 ? (x < 1 ? x : 1.0f) : 0.0f; };  // NaN -> 0
-  return 0.2126f * clamp01(t.r) + 0.7152f * clamp01(t.g) + 0.0722f * clamp01(t.b);
+  return Luminance({clamp01(t.r), clamp01(t.g), clamp01(t.b)});
 }
 
 Rgb Lerp(const Rgb& a, const Rgb& b, float t) {
@@ -101,7 +100,7 @@ Texture::Texture(int width_px, int height_px, std::vector<Rgb> texels) : width_p
     level.grey_offset = grey_pairs_.size();
     level.grey_stride = 2 * (w + 1);
     std::vector<std::uint8_t> grey(level_texels.size());
-    for (std::size_t k = 0; k < grey.size(); ++k) grey[k] = Encode(Luminance(level_texels[k]));
+    for (std::size_t k = 0; k < grey.size(); ++k) grey[k] = Encode(ClampedLuminance(level_texels[k]));
     for (int y = 0; y < h; ++y) {
       const std::uint8_t* row0 = grey.data() + static_cast<std::size_t>(y) * w;
       const std::uint8_t* row1 = grey.data() + static_cast<std::size_t>((y + 1) % h) * w;

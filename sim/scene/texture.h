@@ -27,6 +27,9 @@ struct Rgb {
   float r = 0, g = 0, b = 0;
 };
 
+// Luminance of linear RGB with Rec. 709 weights, the sensor model's grey.
+inline float Luminance(const Rgb& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
 class Texture {
  public:
   // `texels` row-major, width_px * height_px entries, linear (not sRGB) values; channels are
