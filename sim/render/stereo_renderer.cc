@@ -43,6 +43,38 @@ struct Light {
   float intensity[3];
 };
 
+// Where a 4x4 block's radiance and depth go: kPacketSide rows (row k starts at radiance + k *
+// radiance_stride floats, pixel x at channels * x), and the same for depth (null: no depth).
+struct BlockRows {
+  float* radiance = nullptr;
+  std::ptrdiff_t radiance_stride = 0;
+  float* depth = nullptr;
+  std::ptrdiff_t depth_stride = 0;
+  float* Radiance(int row) const { return radiance + row * radiance_stride; }
+  float* Depth(int row) const { return depth + row * depth_stride; }
+};
+
+// One row of a tile's strip into the image: non-temporal stores when the row covers whole cache
+// lines of the image (a 16-pixel tile on a row aligned to 64 bytes: the usual case), so that
+// the store does not first read lines it overwrites whole; else a plain copy. The caller fences
+// (_mm_sfence) before the image is read.
+void WriteStripRow(const float* strip_row, int num_floats, float* image_row) {
+#if defined(__SSE2__)
+  constexpr int kLineFloats = 16;
+  if (reinterpret_cast<std::uintptr_t>(image_row) % 64 == 0 && num_floats % kLineFloats == 0) {
+    for (int k = 0; k < num_floats; k += kLineFloats) {
+#if defined(LOOPBENCH_SIM_AVX512)
+      _mm512_stream_ps(image_row + k, _mm512_load_ps(strip_row + k));
+#else
+      for (int q = 0; q < kLineFloats; q += 4) _mm_stream_ps(image_row + k + q, _mm_load_ps(strip_row + k + q));
+#endif
+    }
+    return;
+  }
+#endif
+  std::memcpy(image_row, strip_row, sizeof(float) * static_cast<std::size_t>(num_floats));
+}
+
 // Everything the inner loop reads, gathered once so that shading is plain arithmetic and array
 // lookups (no virtual calls, no allocation).
 struct Shader {
@@ -510,8 +542,8 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
 }
 
 // StoreBlock() of grey radiance (channel 0 of the sum): per row four floats and four depths.
-void StoreGreyBlock(const float* sum, const float* depth, const int* valid, float inv_count, int bx, int by,
-                    RenderedView* view, bool with_depth) {
+void StoreGreyBlock(const float* sum, const float* depth, const int* valid, float inv_count, int bx,
+                    const BlockRows& rows) {
   const __m512 grey = _mm512_mul_ps(_mm512_loadu_ps(sum), _mm512_set1_ps(inv_count));
   alignas(64) float scaled[kPacketSize];
   _mm512_store_ps(scaled, grey);
@@ -520,22 +552,21 @@ void StoreGreyBlock(const float* sum, const float* depth, const int* valid, floa
     const __mmask8 row_valid = static_cast<__mmask8>((lane_valid >> (kPacketSide * row)) & 0xFu);
     if (row_valid == 0) continue;
     const int p = kPacketSide * row;
-    _mm_mask_storeu_ps(view->radiance.ptr<float>(by + row) + bx, row_valid, _mm_load_ps(scaled + p));
-    if (with_depth) _mm_mask_storeu_ps(view->depth_m.ptr<float>(by + row) + bx, row_valid, _mm_loadu_ps(depth + p));
+    _mm_mask_storeu_ps(rows.Radiance(row) + bx, row_valid, _mm_load_ps(scaled + p));
+    if (rows.depth != nullptr) _mm_mask_storeu_ps(rows.Depth(row) + bx, row_valid, _mm_loadu_ps(depth + p));
   }
 }
 
 // The 4x4 block's radiance (sum times inv_count) and depth into the image rows: per row four
 // pixels of interleaved R, G, B (12 floats) in one masked store, and four depths.
 void StoreBlock(const float (*sum)[kPacketSize], const float* depth, const int* valid, float inv_count, int bx,
-                int by, RenderedView* view, bool with_depth) {
+                const BlockRows& rows) {
   const __m512 scale = _mm512_set1_ps(inv_count);
   const __m512 r = _mm512_mul_ps(_mm512_loadu_ps(sum[0]), scale);
   const __m512 g = _mm512_mul_ps(_mm512_loadu_ps(sum[1]), scale);
   const __m512 b = _mm512_mul_ps(_mm512_loadu_ps(sum[2]), scale);
   const __mmask16 lane_valid = _mm512_test_epi32_mask(_mm512_loadu_si512(valid), _mm512_loadu_si512(valid));
   for (int row = 0; row < kPacketSide; ++row) {
-    const int y = by + row;
     const unsigned row_valid = (lane_valid >> (kPacketSide * row)) & 0xFu;
     if (row_valid == 0) continue;
     // Element 3k + c of the row is channel c of pixel k: from r and g first (index < 16: r,
@@ -549,9 +580,9 @@ void StoreBlock(const float (*sum)[kPacketSize], const float* depth, const int* 
     for (int k = 0; k < kPacketSide; ++k) {
       if ((row_valid >> k) & 1u) store |= static_cast<__mmask16>(0x7u << (3 * k));
     }
-    _mm512_mask_storeu_ps(view->radiance.ptr<float>(y) + 3 * bx, store, pixels);
-    if (with_depth) {
-      _mm_mask_storeu_ps(view->depth_m.ptr<float>(y) + bx, static_cast<__mmask8>(row_valid), _mm_loadu_ps(depth + p));
+    _mm512_mask_storeu_ps(rows.Radiance(row) + 3 * bx, store, pixels);
+    if (rows.depth != nullptr) {
+      _mm_mask_storeu_ps(rows.Depth(row) + bx, static_cast<__mmask8>(row_valid), _mm_loadu_ps(depth + p));
     }
   }
 }
@@ -959,6 +990,24 @@ RenderedView StereoRenderer::RenderViewBlurred(const std::vector<geometry::Rigid
 
 namespace {
 
+// A thread's staging rows for one row of blocks of a tile (see render_tile): radiance and depth,
+// each row starting on a 64-byte boundary.
+struct TileStrip {
+  std::vector<float> storage;
+  float* radiance = nullptr;
+  float* depth = nullptr;
+  std::ptrdiff_t radiance_stride = 0, depth_stride = 0;
+  void Allocate(int tile_px, int channels) {
+    auto round_up = [](std::ptrdiff_t n) { return (n + 15) / 16 * 16; };  // whole 64-byte lines
+    radiance_stride = round_up(static_cast<std::ptrdiff_t>(tile_px) * channels);
+    depth_stride = round_up(tile_px);
+    storage.assign(static_cast<std::size_t>(kPacketSide * (radiance_stride + depth_stride) + 16), 0.0f);
+    const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(storage.data());
+    radiance = storage.data() + ((64 - start % 64) % 64) / sizeof(float);
+    depth = radiance + kPacketSide * radiance_stride;
+  }
+};
+
 // One view of a Render() call, set up for its tiles.
 struct ViewSetup {
   std::vector<CameraRays> cameras;  // one per pose sample (motion blur)
@@ -1000,6 +1049,8 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
   const int tiles_x = (width + tile - 1) / tile;
   const int tiles_y = (height + tile - 1) / tile;
   const Shader& shader = impl_->shader;
+  std::vector<TileStrip> strips(static_cast<std::size_t>(impl_->arena.max_concurrency()));
+  for (TileStrip& strip : strips) strip.Allocate(tile, shader.grey ? 1 : 3);
 
   auto render_tile = [&](const ViewSetup& setup, int tile_index) {
     const std::vector<CameraRays>& cameras = setup.cameras;
@@ -1015,6 +1066,16 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // primary rays of a 4x4 block
     RTCRayHit16 packet;
     alignas(64) int valid[kPacketSize];
+    // Each row of blocks is stored into a strip of kPacketSide rows first and then written to
+    // the image row by row (WriteStripRow): a block alone writes a quarter of a cache line per
+    // row, which made the store read every line of the image first.
+    const int channels = shader.grey ? 1 : 3;
+    TileStrip& strip = strips[static_cast<std::size_t>(tbb::this_task_arena::current_thread_index())];
+    BlockRows rows;
+    rows.radiance = strip.radiance;
+    rows.radiance_stride = strip.radiance_stride;
+    rows.depth = with_depth ? strip.depth : nullptr;
+    rows.depth_stride = strip.depth_stride;
     for (int by = ty0; by < y_end; by += kPacketSide) {
       for (int bx = tx0; bx < x_end; bx += kPacketSide) {
         alignas(64) float sum[3][kPacketSize] = {};  // per channel, per lane
@@ -1036,25 +1097,33 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
             }
           }
         }
+        const int sx0 = bx - tx0;  // the block's first column in the strip
 #if defined(LOOPBENCH_SIM_AVX512)
         if (shader.grey) {
-          StoreGreyBlock(sum[0], depth, valid, inv_count, bx, by, &view, with_depth);
+          StoreGreyBlock(sum[0], depth, valid, inv_count, sx0, rows);
         } else {
-          StoreBlock(sum, depth, valid, inv_count, bx, by, &view, with_depth);
+          StoreBlock(sum, depth, valid, inv_count, sx0, rows);
         }
 #else
-        const int channels = shader.grey ? 1 : 3;
         for (int i = 0; i < kPacketSize; ++i) {
           if (valid[i] == 0) continue;
-          const int x = bx + i % kPacketSide;
-          const int y = by + i / kPacketSide;
-          float* out = view.radiance.ptr<float>(y) + channels * x;
+          const int x = sx0 + i % kPacketSide;
+          const int row = i / kPacketSide;
+          float* out = rows.Radiance(row) + channels * x;
           for (int c = 0; c < channels; ++c) out[c] = sum[c][i] * inv_count;
-          if (with_depth) view.depth_m.ptr<float>(y)[x] = depth[i];
+          if (with_depth) rows.Depth(row)[x] = depth[i];
         }
 #endif
       }
+      const int tile_width = x_end - tx0;
+      for (int row = 0; row < kPacketSide && by + row < y_end; ++row) {
+        WriteStripRow(rows.Radiance(row), channels * tile_width, view.radiance.ptr<float>(by + row) + channels * tx0);
+        if (with_depth) WriteStripRow(rows.Depth(row), tile_width, view.depth_m.ptr<float>(by + row) + tx0);
+      }
     }
+#if defined(__SSE2__)
+    _mm_sfence();  // the non-temporal stores of WriteStripRow() are visible before the tile ends
+#endif
   };
 
   // One pass over the tiles for all views (a stereo pair: one parallel loop instead of two), each
