@@ -386,13 +386,16 @@ struct MeshSurface16 {
   __m512 t;             // hit distance in ray directions (the z-depth)
   __m512 normal[3];     // geometric, not yet facing the ray
   __mmask16 back = 0;   // the ray sees the side against the normal
-  __m512 albedo[3];     // 1 channel (albedo[0], the luminance) when kGrey
+  __m512 texture_u, texture_v, lod;  // where the albedo is sampled
+  __m512 albedo[3];     // 1 channel (albedo[0], the luminance) when kGrey; see albedo_now
 
   // One float per lane of a packet field: lane `first`'s in the lanes not `mine`.
   __m512 Own(const float* values) const { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); }
 
+  // albedo_now false leaves albedo unset until SampleAlbedo(): a caller that samples the texture
+  // last leaves the gathers' latency to overlap with the next packet's trace.
   MeshSurface16(const Shader& shader, const RTCRayHit16& packet, const MeshShading& mesh, __mmask16 mine_in,
-                int first_in, float footprint_per_depth)
+                int first_in, float footprint_per_depth, bool albedo_now = true)
       : mine(mine_in), first(first_in) {
     static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
     const RTCRay16& ray = packet.ray;
@@ -424,12 +427,19 @@ struct MeshSurface16 {
     const __m512 texels =
         _mm512_div_ps(_mm512_mul_ps(_mm512_mul_ps(t, _mm512_set1_ps(footprint_per_depth)), tri.field[3]),
                       _mm512_max_ps(_mm512_set1_ps(kMinFootprintCos), cos_incidence));
-    __m512 lod = zero;
+    lod = zero;
     if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
+    texture_u = tex_u;
+    texture_v = tex_v;
+    if (albedo_now) SampleAlbedo(mesh);
+  }
+
+  // Fills albedo (see the constructor's albedo_now).
+  void SampleAlbedo(const MeshShading& mesh) {
     if constexpr (kGrey) {
-      albedo[0] = mesh.albedo->SampleGrey16(tex_u, tex_v, lod);
+      albedo[0] = mesh.albedo->SampleGrey16(texture_u, texture_v, lod);
     } else {
-      mesh.albedo->Sample16(tex_u, tex_v, lod, &albedo[0], &albedo[1], &albedo[2]);
+      mesh.albedo->Sample16(texture_u, texture_v, lod, &albedo[0], &albedo[1], &albedo[2]);
     }
   }
 };
@@ -460,7 +470,9 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
   __m512 result[3] = {zero, zero, zero};
   lanes.ForEachTexturedMesh(shader, packet.hit, [&](const MeshShading& mesh, __mmask16 mine, int first) {
     const int geom = static_cast<int>(packet.hit.geomID[first]);
-    const MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
+    // The texture last (SampleAlbedo() below): measured 1.61 -> 1.54 render / trace on the office,
+    // as the gathers' latency then overlaps with the next packet's trace instead of the lightmap.
+    MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth, false);
     const __m512i prim = surface.prim;
     const __m512 u = surface.u, v = surface.v;
     const __mmask16 back = surface.back;
@@ -490,8 +502,9 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
         // The lanes whose cell lies within one cell of the first lane's on the same grid (a
         // 4x4 block on one triangle: all of them, mostly) read their four samples from the 4 x 4
         // window of samples around that cell, one register, by permutes: no loop whose trip
-        // count (one, two or four cells) the branch predictor cannot guess. The rest go
-        // through the loop below.
+        // count (one, two or four cells) the branch predictor cannot guess. The rest (another
+        // triangle's grid, mostly) gather their samples, which measured faster than the loop
+        // below that RGB keeps.
         auto first_of = [&](__m512i values) { return _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(todo, values)); };
         const int grid0 = first_of(grid), nu0 = first_of(nu), i0 = first_of(i), j0 = first_of(j);
         const __m512i two_i = _mm512_set1_epi32(2);
@@ -511,6 +524,16 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
           corner[k][0] = _mm512_mask_mov_ps(corner[k][0], in_window, sample);
         }
         todo &= static_cast<__mmask16>(~in_window);
+        if (todo != 0) {
+          const __m512i one_i = _mm512_set1_epi32(1);
+          const __m512i next_row = _mm512_add_epi32(cell, nu);
+          const __m512i sample_index[4] = {cell, _mm512_add_epi32(cell, one_i), next_row,
+                                           _mm512_add_epi32(next_row, one_i)};
+          for (int k = 0; k < 4; ++k) {
+            corner[k][0] = _mm512_mask_i32gather_ps(corner[k][0], todo, sample_index[k], lightmap_red, 4);
+          }
+          todo = 0;
+        }
       }
     }
     while (todo != 0) {
@@ -529,6 +552,7 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
         }
       }
     }
+    surface.SampleAlbedo(mesh);
     for (int c = 0; c < kChannels; ++c) {
       const __m512 top = _mm512_add_ps(corner[0][c], _mm512_mul_ps(_mm512_sub_ps(corner[1][c], corner[0][c]), tx));
       const __m512 bottom = _mm512_add_ps(corner[2][c], _mm512_mul_ps(_mm512_sub_ps(corner[3][c], corner[2][c]), tx));
