@@ -1088,8 +1088,6 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // primary rays of a 4x4 block
-    RTCRayHit16 packet;
-    alignas(64) int valid[kPacketSize];
     // Each row of blocks is stored into a strip of kPacketSide rows first and then written to
     // the image row by row (WriteStripRow): a block alone writes a quarter of a cache line per
     // row, which made the store read every line of the image first.
@@ -1100,45 +1098,78 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
     rows.radiance_stride = strip.radiance_stride;
     rows.depth = with_depth ? strip.depth : nullptr;
     rows.depth_stride = strip.depth_stride;
-    for (int by = ty0; by < y_end; by += kPacketSide) {
-      for (int bx = tx0; bx < x_end; bx += kPacketSide) {
-        alignas(64) float sum[3][kPacketSize] = {};  // per channel, per lane
-        alignas(64) float depth[kPacketSize];
-        if (with_depth && !centre_is_a_sample) {
-          cameras[0].FillPacket(bx, by, 0, 0, &packet, valid);
-          rtcIntersect16(valid, shader.scene, &context, &packet);
-          for (int i = 0; i < kPacketSize; ++i) depth[i] = packet.ray.tfar[i];
-        }
-        for (std::size_t pose = 0; pose < cameras.size(); ++pose) {
-          for (int sy = 0; sy < side; ++sy) {
-            for (int sx = 0; sx < side; ++sx) {
-              cameras[pose].FillPacket(bx, by, offsets[sx], offsets[sy], &packet, valid);
-              rtcIntersect16(valid, shader.scene, &context, &packet);
-              if (with_depth && centre_is_a_sample && pose == 0 && sx == side / 2 && sy == side / 2) {
-                for (int i = 0; i < kPacketSize; ++i) depth[i] = packet.ray.tfar[i];  // +inf on a miss
-              }
-              ShadePacket(shader, packet, valid, footprint_per_depth, sum);
-            }
+
+    // The tile's blocks row by row, each traced `samples` times (pose, then subpixel row and
+    // column). Tracing runs one packet ahead of shading: packet n + 1 is traced before packet n
+    // is shaded, so that the shading's chains of dependent loads (hit, triangle, lightmap,
+    // texture) overlap with a trace instead of waiting at the end of their own packet's trace.
+    // The order of the additions into each block's sum is unchanged, so are the bits.
+    const int blocks_x = (x_end - tx0 + kPacketSide - 1) / kPacketSide;
+    const int blocks_y = (y_end - ty0 + kPacketSide - 1) / kPacketSide;
+    const int samples = static_cast<int>(cameras.size()) * side * side;
+    const int depth_sample = (side / 2) * side + side / 2;  // pose 0's centre ray, if a sample
+    const int num_packets = blocks_x * blocks_y * samples;
+    struct Block {
+      alignas(64) float sum[3][kPacketSize];  // per channel, per lane
+      alignas(64) float depth[kPacketSize];
+      alignas(64) int valid[kPacketSize];
+    };
+    struct Traced {
+      RTCRayHit16 packet;
+      alignas(64) int valid[kPacketSize];
+    };
+    Block blocks[2];  // block b in blocks[b % 2]
+    Traced traced[2];  // packet n in traced[n % 2]
+    for (int n = 0; n <= num_packets; ++n) {
+      if (n < num_packets) {
+        const int b = n / samples, s = n % samples;
+        const int bx = tx0 + kPacketSide * (b % blocks_x), by = ty0 + kPacketSide * (b / blocks_x);
+        Block& block = blocks[b % 2];
+        Traced& out = traced[n % 2];
+        if (s == 0) {
+          std::memset(block.sum, 0, sizeof(block.sum));
+          if (with_depth && !centre_is_a_sample) {
+            cameras[0].FillPacket(bx, by, 0, 0, &out.packet, out.valid);
+            rtcIntersect16(out.valid, shader.scene, &context, &out.packet);
+            std::memcpy(block.depth, out.packet.ray.tfar, sizeof(block.depth));
           }
         }
-        const int sx0 = bx - tx0;  // the block's first column in the strip
-#if defined(LOOPBENCH_SIM_AVX512)
-        if (shader.grey) {
-          StoreGreyBlock(sum[0], depth, valid, inv_count, sx0, rows);
-        } else {
-          StoreBlock(sum, depth, valid, inv_count, sx0, rows);
+        const int pose = s / (side * side), sy = (s / side) % side, sx = s % side;
+        cameras[static_cast<std::size_t>(pose)].FillPacket(bx, by, offsets[sx], offsets[sy], &out.packet, out.valid);
+        rtcIntersect16(out.valid, shader.scene, &context, &out.packet);
+        if (s == 0) std::memcpy(block.valid, out.valid, sizeof(block.valid));
+        if (with_depth && centre_is_a_sample && s == depth_sample) {
+          std::memcpy(block.depth, out.packet.ray.tfar, sizeof(block.depth));  // +inf on a miss
         }
-#else
-        for (int i = 0; i < kPacketSize; ++i) {
-          if (valid[i] == 0) continue;
-          const int x = sx0 + i % kPacketSide;
-          const int row = i / kPacketSide;
-          float* out = rows.Radiance(row) + channels * x;
-          for (int c = 0; c < channels; ++c) out[c] = sum[c][i] * inv_count;
-          if (with_depth) rows.Depth(row)[x] = depth[i];
-        }
-#endif
       }
+      if (n == 0) continue;
+      const int m = n - 1;  // the packet to shade
+      const int b = m / samples;
+      Block& block = blocks[b % 2];
+      const Traced& in = traced[m % 2];
+      ShadePacket(shader, in.packet, in.valid, footprint_per_depth, block.sum);
+      if (m % samples != samples - 1) continue;
+      // The block is complete: into the strip, and the strip into the image after a row's last.
+      const int column = b % blocks_x;
+      const int sx0 = kPacketSide * column;  // the block's first column in the strip
+#if defined(LOOPBENCH_SIM_AVX512)
+      if (shader.grey) {
+        StoreGreyBlock(block.sum[0], block.depth, block.valid, inv_count, sx0, rows);
+      } else {
+        StoreBlock(block.sum, block.depth, block.valid, inv_count, sx0, rows);
+      }
+#else
+      for (int i = 0; i < kPacketSize; ++i) {
+        if (block.valid[i] == 0) continue;
+        const int x = sx0 + i % kPacketSide;
+        const int row = i / kPacketSide;
+        float* pixel = rows.Radiance(row) + channels * x;
+        for (int c = 0; c < channels; ++c) pixel[c] = block.sum[c][i] * inv_count;
+        if (with_depth) rows.Depth(row)[x] = block.depth[i];
+      }
+#endif
+      if (column != blocks_x - 1) continue;
+      const int by = ty0 + kPacketSide * (b / blocks_x);
       const int tile_width = x_end - tx0;
       for (int row = 0; row < kPacketSide && by + row < y_end; ++row) {
         WriteStripRow(rows.Radiance(row), channels * tile_width, view.radiance.ptr<float>(by + row) + channels * tx0);
