@@ -502,28 +502,33 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
         // The lanes whose cell lies within one cell of the first lane's on the same grid (a
         // 4x4 block on one triangle: all of them, mostly) read their four samples from the 4 x 4
         // window of samples around that cell, one register, by permutes: no loop whose trip
-        // count (one, two or four cells) the branch predictor cannot guess. The rest (another
-        // triangle's grid, mostly) gather their samples, which measured faster than the loop
-        // below that RGB keeps.
-        auto first_of = [&](__m512i values) { return _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(todo, values)); };
-        const int grid0 = first_of(grid), nu0 = first_of(nu), i0 = first_of(i), j0 = first_of(j);
-        const __m512i two_i = _mm512_set1_epi32(2);
-        const __m512i di = _mm512_add_epi32(_mm512_sub_epi32(i, _mm512_set1_epi32(i0)), _mm512_set1_epi32(1));
-        const __m512i dj = _mm512_add_epi32(_mm512_sub_epi32(j, _mm512_set1_epi32(j0)), _mm512_set1_epi32(1));
-        const __mmask16 in_window = _mm512_mask_cmpeq_epi32_mask(todo, grid, _mm512_set1_epi32(grid0)) &
-                                    _mm512_cmple_epu32_mask(di, two_i) & _mm512_cmple_epu32_mask(dj, two_i);
-        const float* top_left = lightmap_red + grid0 + static_cast<std::ptrdiff_t>(j0 - 1) * nu0 + (i0 - 1);
-        __m512 window = _mm512_castps128_ps512(_mm_loadu_ps(top_left));
-        window = _mm512_insertf32x4(window, _mm_loadu_ps(top_left + nu0), 1);
-        window = _mm512_insertf32x4(window, _mm_loadu_ps(top_left + 2 * nu0), 2);
-        window = _mm512_insertf32x4(window, _mm_loadu_ps(top_left + 3 * nu0), 3);
-        const __m512i at = _mm512_add_epi32(_mm512_slli_epi32(dj, 2), di);
-        const int corner_step[4] = {0, 1, 4, 5};
-        for (int k = 0; k < 4; ++k) {
-          const __m512 sample = _mm512_permutexvar_ps(_mm512_add_epi32(at, _mm512_set1_epi32(corner_step[k])), window);
-          corner[k][0] = _mm512_mask_mov_ps(corner[k][0], in_window, sample);
-        }
-        todo &= static_cast<__mmask16>(~in_window);
+        // count (one, two or four cells) the branch predictor cannot guess. A second window
+        // serves the next remaining lane's grid (a block across a quad's diagonal: the other
+        // triangle); what is left gathers its samples. Both measured faster than the loop
+        // below, which RGB keeps (office render / trace 1.45 -> 1.42 for the second window).
+        auto window_pass = [&] {
+          auto first_of = [&](__m512i values) { return _mm512_cvtsi512_si32(_mm512_maskz_compress_epi32(todo, values)); };
+          const int grid0 = first_of(grid), nu0 = first_of(nu), i0 = first_of(i), j0 = first_of(j);
+          const __m512i two_i = _mm512_set1_epi32(2);
+          const __m512i di = _mm512_add_epi32(_mm512_sub_epi32(i, _mm512_set1_epi32(i0)), _mm512_set1_epi32(1));
+          const __m512i dj = _mm512_add_epi32(_mm512_sub_epi32(j, _mm512_set1_epi32(j0)), _mm512_set1_epi32(1));
+          const __mmask16 in_window = _mm512_mask_cmpeq_epi32_mask(todo, grid, _mm512_set1_epi32(grid0)) &
+                                      _mm512_cmple_epu32_mask(di, two_i) & _mm512_cmple_epu32_mask(dj, two_i);
+          const float* top_left = lightmap_red + grid0 + static_cast<std::ptrdiff_t>(j0 - 1) * nu0 + (i0 - 1);
+          __m512 window = _mm512_castps128_ps512(_mm_loadu_ps(top_left));
+          window = _mm512_insertf32x4(window, _mm_loadu_ps(top_left + nu0), 1);
+          window = _mm512_insertf32x4(window, _mm_loadu_ps(top_left + 2 * nu0), 2);
+          window = _mm512_insertf32x4(window, _mm_loadu_ps(top_left + 3 * nu0), 3);
+          const __m512i at = _mm512_add_epi32(_mm512_slli_epi32(dj, 2), di);
+          const int corner_step[4] = {0, 1, 4, 5};
+          for (int k = 0; k < 4; ++k) {
+            const __m512 sample = _mm512_permutexvar_ps(_mm512_add_epi32(at, _mm512_set1_epi32(corner_step[k])), window);
+            corner[k][0] = _mm512_mask_mov_ps(corner[k][0], in_window, sample);
+          }
+          todo &= static_cast<__mmask16>(~in_window);
+        };
+        window_pass();
+        if (todo != 0) window_pass();
         if (todo != 0) {
           const __m512i one_i = _mm512_set1_epi32(1);
           const __m512i next_row = _mm512_add_epi32(cell, nu);
