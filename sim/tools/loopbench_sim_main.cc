@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--scene", bench.scene_file, "scene JSON")->required();
   bench_cmd->add_option("--trajectory", bench.trajectory_file, "trajectory JSON (poses are taken from it)")->required();
   bench_cmd->add_option("--frames", bench.frames, "number of poses");
-  bench_cmd->add_option("--repetitions", bench.repetitions, "best of N");
+  bench_cmd->add_option("--repetitions", bench.repetitions, "timed repetitions (the median of their ratios is reported)");
   bench_cmd->add_option("--threads", bench.threads, "threads (0 = all cores)");
   bench_cmd->add_option("--case", bench.only_case, "only configuration 1 (1 spp, no shadows), 2 or 3; 0 = all");
   bench_cmd->add_option("--config", bench.config_file, "options JSON");

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "sim/render/lightmap.h"
@@ -324,6 +326,38 @@ TEST(StereoRenderer, GreyRadianceIsBitIdenticalAtOneAndTwoThreads) {
     const StereoRenderer::StereoViews b = StereoRenderer(scene, rig, two).RenderStereo(pose);
     EXPECT_TRUE(BitIdentical(a.left.radiance, b.left.radiance));
     EXPECT_TRUE(BitIdentical(a.right.radiance, b.right.radiance));
+  }
+}
+
+// Each tile stages its rows of 4x4 blocks and writes them to the image a row at a time
+// (non-temporal stores where a row covers whole cache lines), and traces one packet ahead of
+// shading: neither may change a pixel. Tiles of 4, 12 and 64 pixels against 16, on an image
+// whose rows are whole cache lines (128 floats) and on one whose width is no multiple of 4.
+TEST(StereoRenderer, ImageDoesNotDependOnTheTileSize) {
+  const Scene scene = GreyLitBoxRoom(false);
+  const geometry::Rigid3d pose = LookAt({-2.5, -1.5, 1.6}, {1, 0.3, 0.5});
+  for (const geometry::StereoRig& rig : {TestRig(128, 40), TestRig(98, 42)}) {
+    for (RenderOptions options : {Options(1, false, true), Options(1, true, true), Options(4, false, true)}) {
+      for (bool grey : {true, false}) {
+        options.grey_radiance = grey;
+        options.tile_size_px = 16;
+        const StereoRenderer::StereoViews reference = StereoRenderer(scene, rig, options).RenderStereo(pose);
+        EXPECT_EQ(cv::countNonZero(reference.left.depth_m > 0), rig.camera.width_px * rig.camera.height_px);
+        if (rig.camera.width_px == 128) {  // 16-pixel tiles then cover whole lines: the non-temporal path runs
+          EXPECT_EQ(reinterpret_cast<std::uintptr_t>(reference.left.radiance.data) % 64, 0u);
+        }
+        for (int tile : {4, 12, 64}) {
+          options.tile_size_px = tile;
+          const StereoRenderer::StereoViews views = StereoRenderer(scene, rig, options).RenderStereo(pose);
+          const std::string where = "width " + std::to_string(rig.camera.width_px) + ", tile " + std::to_string(tile) +
+                                    ", spp " + std::to_string(options.samples_per_pixel) + ", shadows " +
+                                    std::to_string(options.shadows) + ", grey " + std::to_string(grey);
+          EXPECT_TRUE(BitIdentical(reference.left.radiance, views.left.radiance)) << where;
+          EXPECT_TRUE(BitIdentical(reference.right.radiance, views.right.radiance)) << where;
+          EXPECT_TRUE(BitIdentical(reference.left.depth_m, views.left.depth_m)) << where;
+        }
+      }
+    }
   }
 }
 
