@@ -570,7 +570,8 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
   for (int c = 0; c < kChannels; ++c) _mm512_storeu_ps(sum[c], _mm512_add_ps(lanes.total[c], result[c]));
 }
 
-// StoreBlock() of grey radiance (channel 0 of the sum): per row four floats and four depths.
+// StoreBlock() of grey radiance (channel 0 of the sum): per row four floats and four depths
+// (none when rows.depth is null).
 void StoreGreyBlock(const float* sum, const float* depth, const int* valid, float inv_count, int bx,
                     const BlockRows& rows) {
   const __m512 grey = _mm512_mul_ps(_mm512_loadu_ps(sum), _mm512_set1_ps(inv_count));
@@ -586,8 +587,9 @@ void StoreGreyBlock(const float* sum, const float* depth, const int* valid, floa
   }
 }
 
-// The 4x4 block's radiance (sum times inv_count) and depth into the image rows: per row four
-// pixels of interleaved R, G, B (12 floats) in one masked store, and four depths.
+// The 4x4 block's radiance (sum times inv_count) and depth into `rows` (a tile's strip) at
+// column bx: per row four pixels of interleaved R, G, B (12 floats) in one masked store, and
+// four depths.
 void StoreBlock(const float (*sum)[kPacketSize], const float* depth, const int* valid, float inv_count, int bx,
                 const BlockRows& rows) {
   const __m512 scale = _mm512_set1_ps(inv_count);
