@@ -37,6 +37,9 @@ constexpr float kShadowOffset = 1e-4f;
 // The cosine of incidence used for the texture footprint never drops below this: at grazing
 // angles the footprint would grow without bound and blur the whole surface to its mean.
 constexpr float kMinFootprintCos = 0.1f;
+// Packets traced before any of them is shaded (see render_tile): a 16-pixel tile at 1 spp. Office
+// render / trace 1.46 -> 1.42 against tracing one packet ahead of shading (1.59 -> 1.53 at 320 x 240).
+constexpr int kBatch = 16;
 
 struct Light {
   float position[3];
@@ -1107,10 +1110,10 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
     rows.depth_stride = strip.depth_stride;
 
     // The tile's blocks row by row, each traced `samples` times (pose, then subpixel row and
-    // column). Tracing runs one packet ahead of shading: packet n + 1 is traced before packet n
-    // is shaded, so that the shading's chains of dependent loads (hit, triangle, lightmap,
-    // texture) overlap with a trace instead of waiting at the end of their own packet's trace.
-    // The order of the additions into each block's sum is unchanged, so are the bits.
+    // column), in batches of packets: a batch is traced, then shaded, so that the shading's
+    // chains of dependent loads (hit, triangle, lightmap, texture) of consecutive packets overlap
+    // instead of each waiting at the end of its own packet's trace. The order of the additions
+    // into each block's sum is unchanged, so are the bits.
     const int blocks_x = (x_end - tx0 + kPacketSide - 1) / kPacketSide;
     const int blocks_y = (y_end - ty0 + kPacketSide - 1) / kPacketSide;
     const int samples = static_cast<int>(cameras.size()) * side * side;
@@ -1125,14 +1128,16 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
       RTCRayHit16 packet;
       alignas(64) int valid[kPacketSize];
     };
-    Block blocks[2];  // block b in blocks[b % 2]
-    Traced traced[2];  // packet n in traced[n % 2]
-    for (int n = 0; n <= num_packets; ++n) {
-      if (n < num_packets) {
+    // A batch's packets belong to at most kBatch + 1 blocks (one begun in the batch before).
+    Traced traced[kBatch];          // packet n in traced[n % kBatch]
+    Block blocks[kBatch + 1];       // block b in blocks[b % (kBatch + 1)]
+    for (int n0 = 0; n0 < num_packets; n0 += kBatch) {
+      const int n1 = std::min(n0 + kBatch, num_packets);
+      for (int n = n0; n < n1; ++n) {
         const int b = n / samples, s = n % samples;
         const int bx = tx0 + kPacketSide * (b % blocks_x), by = ty0 + kPacketSide * (b / blocks_x);
-        Block& block = blocks[b % 2];
-        Traced& out = traced[n % 2];
+        Block& block = blocks[b % (kBatch + 1)];
+        Traced& out = traced[n % kBatch];
         if (s == 0) {
           std::memset(block.sum, 0, sizeof(block.sum));
           if (with_depth && !centre_is_a_sample) {
@@ -1149,38 +1154,38 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
           std::memcpy(block.depth, out.packet.ray.tfar, sizeof(block.depth));  // +inf on a miss
         }
       }
-      if (n == 0) continue;
-      const int m = n - 1;  // the packet to shade
-      const int b = m / samples;
-      Block& block = blocks[b % 2];
-      const Traced& in = traced[m % 2];
-      ShadePacket(shader, in.packet, in.valid, footprint_per_depth, block.sum);
-      if (m % samples != samples - 1) continue;
-      // The block is complete: into the strip, and the strip into the image after a row's last.
-      const int column = b % blocks_x;
-      const int sx0 = kPacketSide * column;  // the block's first column in the strip
+      for (int n = n0; n < n1; ++n) {
+        const int b = n / samples;
+        Block& block = blocks[b % (kBatch + 1)];
+        const Traced& in = traced[n % kBatch];
+        ShadePacket(shader, in.packet, in.valid, footprint_per_depth, block.sum);
+        if (n % samples != samples - 1) continue;
+        // The block is complete: into the strip, and the strip into the image after a row's last.
+        const int column = b % blocks_x;
+        const int sx0 = kPacketSide * column;  // the block's first column in the strip
 #if defined(LOOPBENCH_SIM_AVX512)
-      if (shader.grey) {
-        StoreGreyBlock(block.sum[0], block.depth, block.valid, inv_count, sx0, rows);
-      } else {
-        StoreBlock(block.sum, block.depth, block.valid, inv_count, sx0, rows);
-      }
+        if (shader.grey) {
+          StoreGreyBlock(block.sum[0], block.depth, block.valid, inv_count, sx0, rows);
+        } else {
+          StoreBlock(block.sum, block.depth, block.valid, inv_count, sx0, rows);
+        }
 #else
-      for (int i = 0; i < kPacketSize; ++i) {
-        if (block.valid[i] == 0) continue;
-        const int x = sx0 + i % kPacketSide;
-        const int row = i / kPacketSide;
-        float* pixel = rows.Radiance(row) + channels * x;
-        for (int c = 0; c < channels; ++c) pixel[c] = block.sum[c][i] * inv_count;
-        if (with_depth) rows.Depth(row)[x] = block.depth[i];
-      }
+        for (int i = 0; i < kPacketSize; ++i) {
+          if (block.valid[i] == 0) continue;
+          const int x = sx0 + i % kPacketSide;
+          const int row = i / kPacketSide;
+          float* pixel = rows.Radiance(row) + channels * x;
+          for (int c = 0; c < channels; ++c) pixel[c] = block.sum[c][i] * inv_count;
+          if (with_depth) rows.Depth(row)[x] = block.depth[i];
+        }
 #endif
-      if (column != blocks_x - 1) continue;
-      const int by = ty0 + kPacketSide * (b / blocks_x);
-      const int tile_width = x_end - tx0;
-      for (int row = 0; row < kPacketSide && by + row < y_end; ++row) {
-        WriteStripRow(rows.Radiance(row), channels * tile_width, view.radiance.ptr<float>(by + row) + channels * tx0);
-        if (with_depth) WriteStripRow(rows.Depth(row), tile_width, view.depth_m.ptr<float>(by + row) + tx0);
+        if (column != blocks_x - 1) continue;
+        const int by = ty0 + kPacketSide * (b / blocks_x);
+        const int tile_width = x_end - tx0;
+        for (int row = 0; row < kPacketSide && by + row < y_end; ++row) {
+          WriteStripRow(rows.Radiance(row), channels * tile_width, view.radiance.ptr<float>(by + row) + channels * tx0);
+          if (with_depth) WriteStripRow(rows.Depth(row), tile_width, view.depth_m.ptr<float>(by + row) + tx0);
+        }
       }
     }
 #if defined(__SSE2__)
