@@ -390,15 +390,15 @@ struct MeshSurface16 {
   __m512 normal[3];     // geometric, not yet facing the ray
   __mmask16 back = 0;   // the ray sees the side against the normal
   __m512 texture_u, texture_v, lod;  // where the albedo is sampled
-  __m512 albedo[3];     // 1 channel (albedo[0], the luminance) when kGrey; see albedo_now
+  __m512 albedo[3];     // 1 channel (albedo[0], the luminance) when kGrey; set by SampleAlbedo()
 
   // One float per lane of a packet field: lane `first`'s in the lanes not `mine`.
   __m512 Own(const float* values) const { return _mm512_mask_loadu_ps(_mm512_set1_ps(values[first]), mine, values); }
 
-  // albedo_now false leaves albedo unset until SampleAlbedo(): a caller that samples the texture
-  // last leaves the gathers' latency to overlap with the next packet's trace.
+  // Leaves albedo to SampleAlbedo(), so that a caller can sample the texture last: its gathers'
+  // latency then overlaps with the packets shaded after this one.
   MeshSurface16(const Shader& shader, const RTCRayHit16& packet, const MeshShading& mesh, __mmask16 mine_in,
-                int first_in, float footprint_per_depth, bool albedo_now = true)
+                int first_in, float footprint_per_depth)
       : mine(mine_in), first(first_in) {
     static const int kTriangleFields[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
     const RTCRay16& ray = packet.ray;
@@ -434,10 +434,9 @@ struct MeshSurface16 {
     if (shader.mipmapping) lod = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(texels, zero, _CMP_GT_OQ), FastLog2x16(texels));
     texture_u = tex_u;
     texture_v = tex_v;
-    if (albedo_now) SampleAlbedo(mesh);
   }
 
-  // Fills albedo (see the constructor's albedo_now).
+  // Fills albedo from the texture at (texture_u, texture_v, lod).
   void SampleAlbedo(const MeshShading& mesh) {
     if constexpr (kGrey) {
       albedo[0] = mesh.albedo->SampleGrey16(texture_u, texture_v, lod);
@@ -474,8 +473,8 @@ void ShadeBakedPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
   lanes.ForEachTexturedMesh(shader, packet.hit, [&](const MeshShading& mesh, __mmask16 mine, int first) {
     const int geom = static_cast<int>(packet.hit.geomID[first]);
     // The texture last (SampleAlbedo() below): measured 1.61 -> 1.54 render / trace on the office,
-    // as the gathers' latency then overlaps with the next packet's trace instead of the lightmap.
-    MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth, false);
+    // as the gathers' latency then overlaps with the work after it instead of the lightmap.
+    MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
     const __m512i prim = surface.prim;
     const __m512 u = surface.u, v = surface.v;
     const __mmask16 back = surface.back;
@@ -647,7 +646,8 @@ void ShadeExactPacketAvx512(const Shader& shader, const RTCRayHit16& packet, con
   const __m512 t_all = _mm512_maskz_mov_ps(lanes.is_hit, _mm512_load_ps(ray.tfar));  // tfar is +inf on a miss
   lanes.ForEachTexturedMesh(shader, packet.hit, [&](const MeshShading& mesh, __mmask16 mine, int first) {
     textured |= mine;
-    const MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
+    MeshSurface16<kGrey> surface(shader, packet, mesh, mine, first, footprint_per_depth);
+    surface.SampleAlbedo(mesh);
     const __m512 flip = _mm512_mask_blend_ps(surface.back, one, _mm512_set1_ps(-1.0f));  // face the ray
     const float* origin[3] = {ray.org_x, ray.org_y, ray.org_z};
     for (int a = 0; a < 3; ++a) {
@@ -1028,17 +1028,15 @@ namespace {
 // each row starting on a 64-byte boundary.
 struct TileStrip {
   std::vector<float> storage;
-  float* radiance = nullptr;
-  float* depth = nullptr;
-  std::ptrdiff_t radiance_stride = 0, depth_stride = 0;
+  BlockRows rows;  // into storage
   void Allocate(int tile_px, int channels) {
     auto round_up = [](std::ptrdiff_t n) { return (n + 15) / 16 * 16; };  // whole 64-byte lines
-    radiance_stride = round_up(static_cast<std::ptrdiff_t>(tile_px) * channels);
-    depth_stride = round_up(tile_px);
-    storage.assign(static_cast<std::size_t>(kPacketSide * (radiance_stride + depth_stride) + 16), 0.0f);
+    rows.radiance_stride = round_up(static_cast<std::ptrdiff_t>(tile_px) * channels);
+    rows.depth_stride = round_up(tile_px);
+    storage.assign(static_cast<std::size_t>(kPacketSide * (rows.radiance_stride + rows.depth_stride) + 16), 0.0f);
     const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(storage.data());
-    radiance = storage.data() + ((64 - start % 64) % 64) / sizeof(float);
-    depth = radiance + kPacketSide * radiance_stride;
+    rows.radiance = storage.data() + ((64 - start % 64) % 64) / sizeof(float);
+    rows.depth = rows.radiance + kPacketSide * rows.radiance_stride;
   }
 };
 
@@ -1103,11 +1101,8 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
     // row, which made the store read every line of the image first.
     const int channels = shader.grey ? 1 : 3;
     TileStrip& strip = strips[static_cast<std::size_t>(tbb::this_task_arena::current_thread_index())];
-    BlockRows rows;
-    rows.radiance = strip.radiance;
-    rows.radiance_stride = strip.radiance_stride;
-    rows.depth = with_depth ? strip.depth : nullptr;
-    rows.depth_stride = strip.depth_stride;
+    BlockRows rows = strip.rows;
+    if (!with_depth) rows.depth = nullptr;
 
     // The tile's blocks row by row, each traced `samples` times (pose, then subpixel row and
     // column), in batches of packets: a batch is traced, then shaded, so that the shading's
