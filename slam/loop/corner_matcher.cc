@@ -415,7 +415,8 @@ void FilterByFundamental(const CornerMatcherOptions& options, CornerMatchResult*
   }
   cv::Mat inliers;
   const cv::Mat fundamental =
-      cv::findFundamentalMat(a, b, cv::FM_RANSAC, options.fundamental_max_error_px, 0.999, inliers);
+      cv::findFundamentalMat(a, b, cv::FM_RANSAC, options.fundamental_max_error_px, 0.999,
+                             options.fundamental_max_iterations, inliers);
   if (fundamental.empty() || inliers.empty()) return;
   std::vector<PointMatch> kept;
   for (size_t k = 0; k < result->matches.size(); ++k) {

@@ -49,6 +49,7 @@ void CornerMatcherOptions::Check() const {
   if (!(grow_radius_px > 0)) fail("grow_radius_px", "a distance > 0");
   if (!(grow_max_residual_px > 0)) fail("grow_max_residual_px", "a distance > 0");
   if (!(fundamental_max_error_px >= 0)) fail("fundamental_max_error_px", "a distance >= 0 (0 = off)");
+  if (fundamental_max_iterations < 1) fail("fundamental_max_iterations", "an integer >= 1");
   if (!(triple_neighbourhood_px >= 0)) fail("triple_neighbourhood_px", "a distance >= 0");
   if (!(min_radius_px > 0)) fail("min_radius_px", "a radius > 0");
   if (!(max_radius_px > min_radius_px)) fail("max_radius_px", "a radius > min_radius_px");
@@ -101,6 +102,7 @@ CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, cons
   fields.Read("grow_radius_px", &options.grow_radius_px);
   fields.Read("grow_max_residual_px", &options.grow_max_residual_px);
   fields.Read("fundamental_max_error_px", &options.fundamental_max_error_px);
+  fields.Read("fundamental_max_iterations", &options.fundamental_max_iterations);
   fields.Read("triple_neighbourhood_px", &options.triple_neighbourhood_px);
   fields.Read("min_radius_px", &options.min_radius_px);
   fields.Read("max_radius_px", &options.max_radius_px);
@@ -145,6 +147,7 @@ nlohmann::json ToJson(const CornerMatcherOptions& options) {
           {"grow_radius_px", options.grow_radius_px},
           {"grow_max_residual_px", options.grow_max_residual_px},
           {"fundamental_max_error_px", options.fundamental_max_error_px},
+          {"fundamental_max_iterations", options.fundamental_max_iterations},
           {"triple_neighbourhood_px", options.triple_neighbourhood_px},
           {"min_radius_px", options.min_radius_px},
           {"max_radius_px", options.max_radius_px},

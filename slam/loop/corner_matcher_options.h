@@ -138,6 +138,12 @@ struct CornerMatcherOptions {
   // Global consistency: a fundamental matrix by RANSAC over all final correspondences (at least
   // 12) with this Sampson distance threshold (px); the rest are dropped (0 = off).
   double fundamental_max_error_px = 1.0;
+  // Its RANSAC iterations at most. 200 draw an all-inlier 7-point sample with 99.6 % confidence
+  // at a 60 % inlier share (the matcher's sets are mostly 85-100 % right, where RANSAC's adaptive
+  // count stops far earlier); OpenCV's 1000 were spent in full on the sets without a consensus,
+  // which the matcher then fails. Measured on table1.py's 20 and 60 pairs: the same matches as
+  // with 1000, the filter stage 0.54 -> 0.29-0.34 ms per pair (match-bench).
+  int fundamental_max_iterations = 200;
 
   // A result with fewer final correspondences than this is reported as a failure without matches:
   // below 12 the fundamental-matrix filter cannot run, so nothing has checked them globally, and

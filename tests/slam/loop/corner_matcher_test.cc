@@ -171,6 +171,8 @@ TEST(CornerMatcherOptions, ReadsKnownKeysAndRejectsUnknownOnes) {
   EXPECT_THROW(ReadCornerMatcherOptions({{"theta", 12}}, "config.json"), InputError);
   EXPECT_THROW(ReadCornerMatcherOptions({{"klt_warp", "homography"}}, "config.json"), InputError);
   EXPECT_THROW(ReadCornerMatcherOptions({{"max_affine_anisotropy", 0.5}}, "config.json"), InputError);
+  EXPECT_THROW(ReadCornerMatcherOptions({{"fundamental_max_iterations", 0}}, "config.json"), InputError);
+  EXPECT_EQ(ReadCornerMatcherOptions({{"fundamental_max_iterations", 1000}}, "config.json").fundamental_max_iterations, 1000);
   EXPECT_EQ(ReadCornerMatcherOptions({{"klt_warp", "affine"}}, "config.json").klt_warp, "affine");
   try {
     ReadCornerMatcherOptions({{"orientation", "north"}}, "config.json");
