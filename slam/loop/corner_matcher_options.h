@@ -142,7 +142,7 @@ struct CornerMatcherOptions {
   // at a 60 % inlier share (the matcher's sets are mostly 85-100 % right, where RANSAC's adaptive
   // count stops far earlier); OpenCV's 1000 were spent in full on the sets without a consensus,
   // which the matcher then fails. Measured on table1.py's 20 and 60 pairs: the same matches as
-  // with 1000, the filter stage 0.54 -> 0.29-0.34 ms per pair (match-bench).
+  // with 1000, the filter stage 0.54-0.73 -> 0.28-0.35 ms per pair (match-bench, alternating runs).
   int fundamental_max_iterations = 200;
 
   // A result with fewer final correspondences than this is reported as a failure without matches:
