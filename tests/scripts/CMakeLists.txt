@@ -17,7 +17,7 @@ if(NOT scripts_python_ok)
 endif()
 
 # One ctest entry per test module, so ctest -j runs them side by side.
-foreach(module grid sweep regress slurm_backend table1 experiment loop_misses)
+foreach(module grid sweep regress slurm_backend table1 experiment loop_misses sequence_evidence)
   add_test(NAME scripts_${module}
            COMMAND ${LOOPBENCH_PYTHON} -m unittest -v test_${module}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,191 @@
+#!/usr/bin/python3
+"""Why the appearance detector (seed 001) accepted or rejected each sequence, pair by pair.
+
+A significant Smith-Waterman sequence is accepted only when the loop geometry confirms enough of
+its pairs (loop.appearance.min_verified_pairs and min_verified_fraction over the pairs tried), it
+is no look-alike of a stronger sequence, and it is not ruled out transitively. A sequence that
+misses the fraction by a pair or two takes all of its pairs with it, so the recall moves by more
+than the tuning does (the lobby's sequence 530-845 against 0-245 confirms 51 of 106 pairs at one
+noise seed and passes at another). This prints each sequence's verdict and the geometry's
+verdict on each of its pairs in order:
+
+  scripts/sequence_evidence.py APPEARANCE_OUT [--eval EVAL_OUT] [--all]
+
+APPEARANCE_OUT is the --out folder of `loopbench-slam appearance` (its sequences.json,
+appearance_candidates.json and config.json). A pair is drawn as
+  C  confirms its sequence (verified with the geometry's own counts)
+  v  verified with the lower counts of a confirmed sequence only (confirmed_min_*)
+  n  a temporal neighbour (near_revisit_s, min_time_apart_s): counts neither way
+  .  tried and not verified
+  _  not tried (verify_step)
+and, below, A for each pair that was accepted as a loop. --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
+--out folder of `loopbench-eval loops`) adds why each missed ground-truth revisit frame was
+missed, split by the view change to its easiest partner. Bad input: one line naming the file,
+exit 2.
+"""
+import argparse
+import collections
+import csv
+import json
+import os
+import sys
+
+
+def fail(message):
+    print("sequence_evidence.py: " + message, file=sys.stderr)
+    sys.exit(2)
+
+
+def read_json(path, what):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except OSError as e:
+        fail("%s: cannot read (%s); expected %s" % (path, e.strerror, what))
+    except json.JSONDecodeError as e:
+        fail("%s: line %d column %d: malformed JSON (%s); expected %s" % (path, e.lineno, e.colno, e.msg, what))
+
+
+def field(record, key, path, kind):
+    if not isinstance(record, dict) or key not in record:
+        fail("%s: a record without \"%s\"; expected the detector's own output" % (path, key))
+    value = record[key]
+    if kind is int and isinstance(value, bool) or not isinstance(value, kind):
+        fail("%s: \"%s\" is %r; expected %s" % (path, key, value, kind.__name__))
+    return value
+
+
+def load(folder):
+    """(sequences, candidates by sequence index, min_verified_pairs, min_verified_fraction)."""
+    seq_path = os.path.join(folder, "sequences.json")
+    cand_path = os.path.join(folder, "appearance_candidates.json")
+    config_path = os.path.join(folder, "config.json")
+    sequences = field(read_json(seq_path, "the appearance detector's sequences"), "sequences", seq_path, list)
+    candidates = field(read_json(cand_path, "the appearance detector's candidates"), "candidates", cand_path, list)
+    config = read_json(config_path, "the run's configuration")
+    try:
+        appearance = config["loop"]["appearance"]
+        min_pairs = int(appearance["min_verified_pairs"])
+        min_fraction = float(appearance["min_verified_fraction"])
+    except (KeyError, TypeError, ValueError):
+        fail("%s: no loop.appearance.min_verified_pairs / min_verified_fraction; expected the run's config" % config_path)
+    for s in sequences:
+        for key, kind in (("first", list), ("last", list), ("p_value", (int, float)), ("look_alike", bool)):
+            field(s, key, seq_path, kind)
+    by_sequence = collections.defaultdict(list)
+    for c in candidates:
+        index = field(c, "sequence", cand_path, int)
+        if not 0 <= index < len(sequences):
+            fail("%s: candidate of sequence %d; expected 0-%d (sequences.json)" % (cand_path, index, len(sequences) - 1))
+        for key in ("verified", "confirms", "accepted", "near_neighbour", "extension", "significant"):
+            field(c, key, cand_path, bool)
+        field(c, "message", cand_path, str)
+        by_sequence[index].append(c)
+    return sequences, by_sequence, min_pairs, min_fraction
+
+
+def letter(c):
+    if not c["message"]:
+        return "_"
+    if c["near_neighbour"]:
+        return "n"
+    if c["confirms"]:
+        return "C"
+    if c["verified"]:
+        return "v"
+    return "."
+
+
+def verdict(sequence, pairs, min_pairs, min_fraction):
+    """One line: why the sequence's pairs were or were not accepted, and the counts behind it."""
+    own = [c for c in pairs if not c["extension"]]
+    if not any(c["significant"] for c in own):
+        return "not significant", 0, 0
+    tried = [c for c in own if c["message"] and not c["near_neighbour"]]
+    confirming = sum(c["confirms"] for c in own)
+    if any(c["accepted"] for c in pairs):
+        return "accepted", confirming, len(tried)
+    if sequence["look_alike"]:
+        return "look-alike", confirming, len(tried)
+    if confirming < min_pairs:
+        return "fewer than %d confirming pairs" % min_pairs, confirming, len(tried)
+    if confirming < min_fraction * len(tried):
+        return "under min_verified_fraction %.2f" % min_fraction, confirming, len(tried)
+    return "rejected otherwise (transitive look-alike)", confirming, len(tried)
+
+
+def miss_reason(candidates):
+    """Why a missed revisit frame's candidates (all of its sequences') gave no accepted loop."""
+    if not candidates:
+        return "no candidate"
+    if any(c["verified"] and not c["accepted"] for c in candidates):
+        return "verified, sequence not accepted"
+    significant = [c for c in candidates if c["significant"]]
+    if not significant:
+        return "not significant"
+    if all(c.get("look_alike", False) for c in significant):
+        return "look-alike"
+    messages = collections.Counter(c["message"].split(";")[0].split("(")[0].strip() or "not tried" for c in significant)
+    return "unverified: " + messages.most_common(1)[0][0]
+
+
+def read_gt_queries(path):
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as e:
+        fail("%s: cannot read (%s); expected loopbench-eval loops' gt_queries.csv" % (path, e.strerror))
+    for n, row in enumerate(rows, start=2):
+        try:
+            row["frame"] = int(row["frame"])
+            row["accepted"] = int(row["accepted"])
+            row.setdefault("view_change", "all")
+        except (KeyError, TypeError, ValueError):
+            fail("%s: line %d: expected integer frame and accepted columns" % (path, n))
+    return rows
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("appearance_out")
+    parser.add_argument("--eval", dest="eval_out", help="loopbench-eval loops --out folder: why revisits were missed")
+    parser.add_argument("--all", action="store_true", help="also the sequences that are not significant")
+    args = parser.parse_args()
+    sequences, by_sequence, min_pairs, min_fraction = load(args.appearance_out)
+
+    print("seq  query frames  match frames  p-value   confirms/tried  verdict")
+    for index, sequence in enumerate(sequences):
+        pairs = by_sequence.get(index, [])
+        why, confirming, tried = verdict(sequence, pairs, min_pairs, min_fraction)
+        if why == "not significant" and not args.all:
+            continue
+        (q0, m0), (q1, m1) = sequence["first"], sequence["last"]
+        counts = "%d/%d" % (confirming, tried) if tried else "-"
+        print("%3d  %5d-%-6d  %5d-%-6d  %.1e  %14s  %s" % (index, q0, q1, m0, m1, sequence["p_value"], counts, why))
+        for label, part in (("", [c for c in pairs if not c["extension"]]),
+                            ("extension: ", [c for c in pairs if c["extension"]])):
+            pattern = "".join(letter(c) for c in part)
+            if not pattern.strip("_"):
+                continue
+            print("     " + label + pattern)
+            if any(c["accepted"] for c in part):
+                print("     " + " " * len(label) + "".join("A" if c["accepted"] else " " for c in part).rstrip())
+
+    if args.eval_out:
+        queries = read_gt_queries(os.path.join(args.eval_out, "gt_queries.csv"))
+        by_query = collections.defaultdict(list)
+        for pairs in by_sequence.values():
+            for c in pairs:
+                by_query[c["query_frame"]].append(c)
+        missed = collections.Counter()
+        for row in queries:
+            if not row["accepted"]:
+                missed[(miss_reason(by_query.get(row["frame"], [])), row["view_change"])] += 1
+        hits = sum(row["accepted"] for row in queries)
+        print("\nrevisit frames: %d, accepted loops at %d; missed ones by reason and view change:" % (len(queries), hits))
+        for (reason, view), count in sorted(missed.items(), key=lambda kv: (-kv[1], kv[0])):
+            print("  %4d  %-9s  %s" % (count, view, reason))
+
+
+if __name__ == "__main__":
+    main()
