@@ -1123,15 +1123,16 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
       RTCRayHit16 packet;
       alignas(64) int valid[kPacketSize];
     };
-    // A batch's packets belong to at most kBatch + 1 blocks (one begun in the batch before).
-    Traced traced[kBatch];          // packet n in traced[n % kBatch]
-    Block blocks[kBatch + 1];       // block b in blocks[b % (kBatch + 1)]
+    // A batch's packets belong to at most kBatch consecutive blocks (the first may have begun in
+    // the batch before), and every earlier block is complete and stored: kBatch slots suffice.
+    Traced traced[kBatch];  // packet n in traced[n % kBatch]
+    Block blocks[kBatch];   // block b in blocks[b % kBatch]
     for (int n0 = 0; n0 < num_packets; n0 += kBatch) {
       const int n1 = std::min(n0 + kBatch, num_packets);
       for (int n = n0; n < n1; ++n) {
         const int b = n / samples, s = n % samples;
         const int bx = tx0 + kPacketSide * (b % blocks_x), by = ty0 + kPacketSide * (b / blocks_x);
-        Block& block = blocks[b % (kBatch + 1)];
+        Block& block = blocks[b % kBatch];
         Traced& out = traced[n % kBatch];
         if (s == 0) {
           std::memset(block.sum, 0, sizeof(block.sum));
@@ -1151,7 +1152,7 @@ void StereoRenderer::Render(const std::vector<ViewJob>& jobs) const {
       }
       for (int n = n0; n < n1; ++n) {
         const int b = n / samples;
-        Block& block = blocks[b % (kBatch + 1)];
+        Block& block = blocks[b % kBatch];
         const Traced& in = traced[n % kBatch];
         ShadePacket(shader, in.packet, in.valid, footprint_per_depth, block.sum);
         if (n % samples != samples - 1) continue;

@@ -330,8 +330,8 @@ TEST(StereoRenderer, GreyRadianceIsBitIdenticalAtOneAndTwoThreads) {
 }
 
 // Each tile stages its rows of 4x4 blocks and writes them to the image a row at a time
-// (non-temporal stores where a row covers whole cache lines), and traces one packet ahead of
-// shading: neither may change a pixel. Tiles of 4, 12 and 64 pixels against 16, on an image
+// (non-temporal stores where a row covers whole cache lines), and traces a batch of packets
+// before shading them: neither may change a pixel. Tiles of 4, 12 and 64 pixels against 16, on an image
 // whose rows are whole cache lines (128 floats) and on one whose width is no multiple of 4.
 TEST(StereoRenderer, ImageDoesNotDependOnTheTileSize) {
   const Scene scene = GreyLitBoxRoom(false);
