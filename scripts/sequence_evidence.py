@@ -26,33 +26,17 @@ exit 2.
 import argparse
 import collections
 import csv
-import json
 import os
 import sys
 
-
-def fail(message):
-    print("sequence_evidence.py: " + message, file=sys.stderr)
-    sys.exit(2)
-
-
-def read_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        fail("%s: cannot read (%s); expected %s" % (path, e.strerror, what))
-    except json.JSONDecodeError as e:
-        fail("%s: line %d column %d: malformed JSON (%s); expected %s" % (path, e.lineno, e.colno, e.msg, what))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from loopbench_scripts.errors import EXIT_INPUT, InputError  # noqa: E402
+from loopbench_scripts.json_fields import Fields, read_json  # noqa: E402
 
 
-def field(record, key, path, kind):
-    if not isinstance(record, dict) or key not in record:
-        fail("%s: a record without \"%s\"; expected the detector's own output" % (path, key))
-    value = record[key]
-    if kind is int and isinstance(value, bool) or not isinstance(value, kind):
-        fail("%s: \"%s\" is %r; expected %s" % (path, key, value, kind.__name__))
-    return value
+def take(record, path, place, key, kind):
+    """record[key], checked to be of `kind` (json_fields' kinds); the record's other keys are left alone."""
+    return Fields(record, place, path).take(key, kind, required=True)
 
 
 def load(folder):
@@ -60,26 +44,29 @@ def load(folder):
     seq_path = os.path.join(folder, "sequences.json")
     cand_path = os.path.join(folder, "appearance_candidates.json")
     config_path = os.path.join(folder, "config.json")
-    sequences = field(read_json(seq_path, "the appearance detector's sequences"), "sequences", seq_path, list)
-    candidates = field(read_json(cand_path, "the appearance detector's candidates"), "candidates", cand_path, list)
-    config = read_json(config_path, "the run's configuration")
-    try:
-        appearance = config["loop"]["appearance"]
-        min_pairs = int(appearance["min_verified_pairs"])
-        min_fraction = float(appearance["min_verified_fraction"])
-    except (KeyError, TypeError, ValueError):
-        fail("%s: no loop.appearance.min_verified_pairs / min_verified_fraction; expected the run's config" % config_path)
-    for s in sequences:
-        for key, kind in (("first", list), ("last", list), ("p_value", (int, float)), ("look_alike", bool)):
-            field(s, key, seq_path, kind)
+    sequences = take(read_json(seq_path), seq_path, "", "sequences", "list")
+    candidates = take(read_json(cand_path), cand_path, "", "candidates", "list")
+    config = read_json(config_path)
+    appearance = take(take(config, config_path, "", "loop", "object"), config_path, "loop", "appearance", "object")
+    min_pairs = take(appearance, config_path, "loop.appearance", "min_verified_pairs", "integer")
+    min_fraction = take(appearance, config_path, "loop.appearance", "min_verified_fraction", "number")
+    for k, s in enumerate(sequences):
+        for key, kind in (("first", "list"), ("last", "list"), ("p_value", "number"), ("look_alike", "bool")):
+            take(s, seq_path, "sequences[%d]" % k, key, kind)
+        for key in ("first", "last"):
+            if len(s[key]) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in s[key]):
+                raise InputError(seq_path, "sequences[%d].%s" % (k, key), "expected [query row frame, match frame]")
     by_sequence = collections.defaultdict(list)
-    for c in candidates:
-        index = field(c, "sequence", cand_path, int)
+    for k, c in enumerate(candidates):
+        place = "candidates[%d]" % k
+        index = take(c, cand_path, place, "sequence", "integer")
+        take(c, cand_path, place, "query_frame", "integer")
         if not 0 <= index < len(sequences):
-            fail("%s: candidate of sequence %d; expected 0-%d (sequences.json)" % (cand_path, index, len(sequences) - 1))
-        for key in ("verified", "confirms", "accepted", "near_neighbour", "extension", "significant"):
-            field(c, key, cand_path, bool)
-        field(c, "message", cand_path, str)
+            raise InputError(cand_path, place + ".sequence",
+                             "candidate of sequence %d; expected 0-%d (sequences.json)" % (index, len(sequences) - 1))
+        for key in ("verified", "confirms", "accepted", "near_neighbour", "extension", "significant", "look_alike"):
+            take(c, cand_path, place, key, "bool")
+        take(c, cand_path, place, "message", "string")
         by_sequence[index].append(c)
     return sequences, by_sequence, min_pairs, min_fraction
 
@@ -123,7 +110,7 @@ def miss_reason(candidates):
     significant = [c for c in candidates if c["significant"]]
     if not significant:
         return "not significant"
-    if all(c.get("look_alike", False) for c in significant):
+    if all(c["look_alike"] for c in significant):
         return "look-alike"
     messages = collections.Counter(c["message"].split(";")[0].split("(")[0].strip() or "not tried" for c in significant)
     return "unverified: " + messages.most_common(1)[0][0]
@@ -134,30 +121,23 @@ def read_gt_queries(path):
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
     except OSError as e:
-        fail("%s: cannot read (%s); expected loopbench-eval loops' gt_queries.csv" % (path, e.strerror))
+        raise InputError(path, "", "cannot read: %s; expected loopbench-eval loops' gt_queries.csv" % e.strerror)
     for n, row in enumerate(rows, start=2):
         try:
             row["frame"] = int(row["frame"])
             row["accepted"] = int(row["accepted"])
             row.setdefault("view_change", "all")
         except (KeyError, TypeError, ValueError):
-            fail("%s: line %d: expected integer frame and accepted columns" % (path, n))
+            raise InputError(path, "line %d" % n, "expected integer frame and accepted columns")
     return rows
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("appearance_out")
-    parser.add_argument("--eval", dest="eval_out", help="loopbench-eval loops --out folder: why revisits were missed")
-    parser.add_argument("--all", action="store_true", help="also the sequences that are not significant")
-    args = parser.parse_args()
-    sequences, by_sequence, min_pairs, min_fraction = load(args.appearance_out)
-
+def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything):
     print("seq  query frames  match frames  p-value   confirms/tried  verdict")
     for index, sequence in enumerate(sequences):
         pairs = by_sequence.get(index, [])
         why, confirming, tried = verdict(sequence, pairs, min_pairs, min_fraction)
-        if why == "not significant" and not args.all:
+        if why == "not significant" and not everything:
             continue
         (q0, m0), (q1, m1) = sequence["first"], sequence["last"]
         counts = "%d/%d" % (confirming, tried) if tried else "-"
@@ -171,21 +151,40 @@ def main():
             if any(c["accepted"] for c in part):
                 print("     " + " " * len(label) + "".join("A" if c["accepted"] else " " for c in part).rstrip())
 
-    if args.eval_out:
-        queries = read_gt_queries(os.path.join(args.eval_out, "gt_queries.csv"))
-        by_query = collections.defaultdict(list)
-        for pairs in by_sequence.values():
-            for c in pairs:
-                by_query[c["query_frame"]].append(c)
-        missed = collections.Counter()
-        for row in queries:
-            if not row["accepted"]:
-                missed[(miss_reason(by_query.get(row["frame"], [])), row["view_change"])] += 1
-        hits = sum(row["accepted"] for row in queries)
-        print("\nrevisit frames: %d, accepted loops at %d; missed ones by reason and view change:" % (len(queries), hits))
-        for (reason, view), count in sorted(missed.items(), key=lambda kv: (-kv[1], kv[0])):
-            print("  %4d  %-9s  %s" % (count, view, reason))
+
+def print_misses(queries, by_sequence):
+    by_query = collections.defaultdict(list)
+    for pairs in by_sequence.values():
+        for c in pairs:
+            by_query[c["query_frame"]].append(c)
+    missed = collections.Counter()
+    for row in queries:
+        if not row["accepted"]:
+            missed[(miss_reason(by_query.get(row["frame"], [])), row["view_change"])] += 1
+    hits = sum(row["accepted"] for row in queries)
+    print("\nrevisit frames: %d, accepted loops at %d; missed ones by reason and view change:" % (len(queries), hits))
+    for (reason, view), count in sorted(missed.items(), key=lambda kv: (-kv[1], kv[0])):
+        print("  %4d  %-9s  %s" % (count, view, reason))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("appearance_out")
+    parser.add_argument("--eval", dest="eval_out", help="loopbench-eval loops --out folder: why revisits were missed")
+    parser.add_argument("--all", action="store_true", help="also the sequences that are not significant")
+    args = parser.parse_args()
+    # Every input is read before anything is printed: bad input leaves no partial table.
+    try:
+        sequences, by_sequence, min_pairs, min_fraction = load(args.appearance_out)
+        queries = read_gt_queries(os.path.join(args.eval_out, "gt_queries.csv")) if args.eval_out else None
+    except InputError as e:
+        print("sequence_evidence.py: %s" % e, file=sys.stderr)
+        return EXIT_INPUT
+    print_sequences(sequences, by_sequence, min_pairs, min_fraction, args.all)
+    if queries is not None:
+        print_misses(queries, by_sequence)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
