@@ -25,6 +25,12 @@ void LoopGroundTruthOptions::Check() const {
   if (!(view_near_angle_deg > 0 && view_near_angle_deg <= 180)) {
     throw InputError("loops.view_near_angle_deg", "", std::to_string(view_near_angle_deg) + "; expected in (0, 180] deg");
   }
+  if (!(pose_max_error_m > 0) || !std::isfinite(pose_max_error_m)) {
+    throw InputError("loops.pose_max_error_m", "", std::to_string(pose_max_error_m) + "; expected a finite value > 0 m");
+  }
+  if (!(pose_max_error_deg > 0) || !std::isfinite(pose_max_error_deg)) {
+    throw InputError("loops.pose_max_error_deg", "", std::to_string(pose_max_error_deg) + "; expected a finite value > 0 deg");
+  }
   overlap.Check();
   oracle.Check();
 }

@@ -26,6 +26,14 @@ struct LoopGroundTruthOptions {
   // reversed lap sees its walls from across the room: overlap >= 0.3 at 2-3 m and 30-60 deg).
   double view_near_distance_m = 1.0;
   double view_near_angle_deg = 20.0;
+  // Loop poses (metrics.json "loop_pose", candidates.csv pose_error_m / pose_error_deg): an
+  // accepted detection's relative pose (loops.json "match_from_query") within both bounds of the
+  // ground truth's is a constraint a pose graph can use; one beyond them is an alias of the place
+  // (repeated texture aligned one period off), which closing on would bend the map. They do not
+  // change the ground-truth loop definition nor precision / recall (DESIGN.md's): they only feed
+  // the pose figures. Must be > 0.
+  double pose_max_error_m = 1.0;     // |t| of inverse(gt) * estimate, the query camera centre's error
+  double pose_max_error_deg = 10.0;  // rotation angle of inverse(gt) * estimate
   OverlapOptions overlap;            // the sample grid (32 x 24)
   OracleOptions oracle;              // depth test tolerances
   void Check() const;                // InputError naming the field (loops.<name>)

@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "eval/loops/loop_pose_error.h"
 #include "eval/oracle/dataset_frames.h"
 
 namespace loopbench::eval {
@@ -42,7 +43,14 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
       it = labels.emplace(key, Label{IsGroundTruthLoop(track, c.query_frame, c.match_frame, overlap, options), overlap})
                .first;
     }
-    result.candidates.push_back({c, it->second.correct, it->second.overlap});
+    LabelledCandidate labelled{c, it->second.correct, it->second.overlap};
+    if (c.match_from_query) {
+      const LoopPoseError error = ComputeLoopPoseError(
+          GroundTruthMatchFromQuery(dataset.groundtruth(), c.query_frame, c.match_frame), *c.match_from_query);
+      labelled.pose_error_m = error.translation_m;
+      labelled.pose_error_deg = error.rotation_deg;
+    }
+    result.candidates.push_back(labelled);
   }
 
   for (std::size_t a = 0; a < sampled.size(); ++a) {
@@ -55,7 +63,7 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
       result.gt_query_frames.insert(c.candidate.query_frame);
     }
   }
-  result.detectors = ComputeLoopMetrics(result.candidates, result.gt_query_frames, recall_frames);
+  result.detectors = ComputeLoopMetrics(result.candidates, result.gt_query_frames, recall_frames, options);
   result.gt_queries = GroundTruthQueries(result.gt, track, dataset.groundtruth(), options, result.candidates);
   return result;
 }

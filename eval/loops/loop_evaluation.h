@@ -23,6 +23,7 @@ struct LoopEvaluation {
 // candidate labelled exactly (a pair with a frame outside the sample gets its own overlap
 // computed), and ComputeLoopMetrics. With frame_step > 1 recall counts sampled query frames only;
 // a sampled query frame whose correct detection matches an unsampled frame joins the denominator.
+// A candidate with a match_from_query gets its pose error against the ground truth's.
 LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopCandidate>& candidates,
                              const LoopGroundTruthOptions& options);
 

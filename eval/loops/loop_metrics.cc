@@ -12,18 +12,23 @@ struct Pair {
   double score = 0;
   bool accepted = false;
   bool correct = false;
+  std::optional<double> pose_error_m = std::nullopt;  // of the first accepted copy
+  std::optional<double> pose_error_deg = std::nullopt;
 };
 
-// Merges duplicate (query, match) pairs: highest score, accepted when any copy is.
+// Merges duplicate (query, match) pairs: highest score, accepted when any copy is, the pose error
+// of the first accepted copy (so a pair has one pose, the one a closing would have used first).
 std::vector<Pair> Distinct(const std::vector<const LabelledCandidate*>& candidates) {
   std::map<std::pair<int, int>, Pair> pairs;
   for (const LabelledCandidate* c : candidates) {
     const auto key = std::make_pair(c->candidate.query_frame, c->candidate.match_frame);
-    const auto [it, inserted] = pairs.try_emplace(
-        key, Pair{key.first, key.second, c->candidate.score, c->candidate.accepted, c->correct});
-    if (!inserted) {
-      it->second.score = std::max(it->second.score, c->candidate.score);
-      it->second.accepted = it->second.accepted || c->candidate.accepted;
+    const auto [it, inserted] = pairs.try_emplace(key, Pair{key.first, key.second, c->candidate.score, false, c->correct});
+    Pair& pair = it->second;
+    pair.score = std::max(pair.score, c->candidate.score);
+    if (c->candidate.accepted && !pair.accepted) {
+      pair.accepted = true;
+      pair.pose_error_m = c->pose_error_m;
+      pair.pose_error_deg = c->pose_error_deg;
     }
   }
   std::vector<Pair> out;
@@ -81,8 +86,62 @@ std::vector<PrPoint> PrCurve(std::vector<Pair> pairs, const std::set<int>& gt_qu
   return curve;
 }
 
+// Nearest rank: the ceil(p/100 * n)-th smallest of `sorted` (1-based, n >= 1), in integers so
+// that 0.9 * 10 cannot round up to rank 10.
+double NearestRank(const std::vector<double>& sorted, std::size_t percent) {
+  const std::size_t rank = (percent * sorted.size() + 99) / 100;
+  return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
+}
+
+PosePercentiles Percentiles(std::vector<double> errors) {
+  std::sort(errors.begin(), errors.end());
+  return {NearestRank(errors, 50), NearestRank(errors, 90), errors.back()};
+}
+
+// Over the accepted pairs that carry a pose; nullopt when none does.
+std::optional<LoopPoseMetrics> PoseMetrics(const std::vector<Pair>& accepted, const std::set<int>& gt_query_frames,
+                                           const std::set<int>& recall_frames, const LoopGroundTruthOptions& options) {
+  LoopPoseMetrics m;
+  std::vector<double> translation_m, rotation_deg;
+  std::set<int> detected;
+  for (const Pair& p : accepted) {
+    if (!p.pose_error_m || !p.pose_error_deg) continue;
+    ++m.detections_with_pose;
+    translation_m.push_back(*p.pose_error_m);
+    rotation_deg.push_back(*p.pose_error_deg);
+    if (*p.pose_error_m > options.pose_max_error_m || *p.pose_error_deg > options.pose_max_error_deg) continue;
+    ++m.within_tolerance;
+    if (!p.correct) continue;
+    ++m.true_positives_within_tolerance;
+    if ((recall_frames.empty() || recall_frames.count(p.query)) && gt_query_frames.count(p.query)) detected.insert(p.query);
+  }
+  if (m.detections_with_pose == 0) return std::nullopt;
+  m.translation_error_m = Percentiles(translation_m);
+  m.rotation_error_deg = Percentiles(rotation_deg);
+  m.precision_with_pose = static_cast<double>(m.true_positives_within_tolerance) / m.detections_with_pose;
+  m.detected_query_frames_with_pose = static_cast<int>(detected.size());
+  m.recall_with_pose = Ratio(m.detected_query_frames_with_pose, static_cast<int>(gt_query_frames.size()));
+  return m;
+}
+
+nlohmann::json Optional(const std::optional<double>& value) { return value ? nlohmann::json(*value) : nlohmann::json(); }
+
+nlohmann::json PercentilesJson(const PosePercentiles& p) { return {{"median", p.median}, {"p90", p.p90}, {"max", p.max}}; }
+
+nlohmann::json PoseMetricsJson(const std::optional<LoopPoseMetrics>& m) {
+  if (!m) return nullptr;
+  return {{"detections_with_pose", m->detections_with_pose},
+          {"translation_error_m", PercentilesJson(m->translation_error_m)},
+          {"rotation_error_deg", PercentilesJson(m->rotation_error_deg)},
+          {"within_tolerance", m->within_tolerance},
+          {"true_positives_within_tolerance", m->true_positives_within_tolerance},
+          {"precision_with_pose", m->precision_with_pose},
+          {"detected_query_frames_with_pose", m->detected_query_frames_with_pose},
+          {"recall_with_pose", Optional(m->recall_with_pose)}};
+}
+
 DetectorMetrics Metrics(const std::string& name, const std::vector<Pair>& swept, const std::set<int>& gt_query_frames,
-                        const std::set<int>& recall_frames) {
+                        const std::set<int>& recall_frames, const LoopGroundTruthOptions& options) {
   DetectorMetrics m;
   m.detector = name;
   std::vector<Pair> accepted;
@@ -106,15 +165,15 @@ DetectorMetrics Metrics(const std::string& name, const std::vector<Pair>& swept,
     }
     m.recall_at_100_precision = best;
   }
+  m.loop_pose = PoseMetrics(accepted, gt_query_frames, recall_frames, options);
   return m;
 }
-
-nlohmann::json Optional(const std::optional<double>& value) { return value ? nlohmann::json(*value) : nlohmann::json(); }
 
 }  // namespace
 
 std::vector<DetectorMetrics> ComputeLoopMetrics(const std::vector<LabelledCandidate>& candidates,
-                                                const std::set<int>& gt_query_frames, const std::set<int>& recall_frames) {
+                                                const std::set<int>& gt_query_frames, const std::set<int>& recall_frames,
+                                                const LoopGroundTruthOptions& options) {
   std::map<std::string, std::vector<const LabelledCandidate*>> by_detector;
   std::vector<const LabelledCandidate*> accepted;
   for (const LabelledCandidate& c : candidates) {
@@ -122,8 +181,10 @@ std::vector<DetectorMetrics> ComputeLoopMetrics(const std::vector<LabelledCandid
     if (c.candidate.accepted) accepted.push_back(&c);
   }
   std::vector<DetectorMetrics> out;
-  for (const auto& [name, list] : by_detector) out.push_back(Metrics(name, Distinct(list), gt_query_frames, recall_frames));
-  out.push_back(Metrics("all", Distinct(accepted), gt_query_frames, recall_frames));
+  for (const auto& [name, list] : by_detector) {
+    out.push_back(Metrics(name, Distinct(list), gt_query_frames, recall_frames, options));
+  }
+  out.push_back(Metrics("all", Distinct(accepted), gt_query_frames, recall_frames, options));
   return out;
 }
 
@@ -144,7 +205,8 @@ nlohmann::json LoopMetricsJson(const DetectorMetrics& m) {
           {"detected_query_frames", m.detected_query_frames},
           {"gt_query_frames", m.gt_query_frames},
           {"candidates", m.candidates},
-          {"pr_curve", curve}};
+          {"pr_curve", curve},
+          {"loop_pose", PoseMetricsJson(m.loop_pose)}};
 }
 
 }  // namespace loopbench::eval

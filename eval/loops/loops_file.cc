@@ -1,7 +1,11 @@
 #include "eval/loops/loops_file.h"
 
+#include <cmath>
+#include <cstdio>
+
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/io/trajectory_io.h"
 
 namespace loopbench::eval {
 namespace {
@@ -9,6 +13,25 @@ namespace {
 // A required key: JsonFields keeps defaults for absent keys, a loop candidate has none.
 void Require(const io::JsonFields& fields, const char* key) {
   if (!fields.Has(key)) throw InputError(fields.source(), fields.PathOf(key), "missing; every candidate needs it");
+}
+
+// "match_from_query": [tx, ty, tz, qx, qy, qz, qw]; `path` names the key in errors.
+geometry::Rigid3d MatchFromQueryFromJson(const nlohmann::json& value, const std::string& source, const std::string& path) {
+  bool valid = value.is_array() && value.size() == 7;
+  for (std::size_t k = 0; valid && k < 7; ++k) valid = value[k].is_number() && std::isfinite(value[k].get<double>());
+  if (!valid) throw InputError(source, path, "expected 7 finite numbers [tx, ty, tz, qx, qy, qz, qw]");
+  const Eigen::Vector3d translation(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
+  const Eigen::Quaterniond rotation(value[6].get<double>(), value[3].get<double>(), value[4].get<double>(),
+                                    value[5].get<double>());  // Eigen's constructor takes w first
+  const double norm = rotation.norm();
+  if (!(std::abs(norm - 1) <= kLoopPoseQuaternionNormTolerance)) {
+    char problem[160];
+    std::snprintf(problem, sizeof(problem),
+                  "quaternion (qx, qy, qz, qw) of norm %.6g; expected a unit quaternion (norm within %g of 1)", norm,
+                  kLoopPoseQuaternionNormTolerance);
+    throw InputError(source, path, problem);
+  }
+  return geometry::Rigid3d(rotation, translation);  // normalises
 }
 
 }  // namespace
@@ -44,6 +67,9 @@ std::vector<LoopCandidate> LoopCandidatesFromJson(const nlohmann::json& json, co
     fields.Read("verified", &c.verified);
     fields.Read("accepted", &c.accepted);
     fields.Read("inliers", &c.inliers);
+    if (fields.Has("match_from_query")) {
+      c.match_from_query = MatchFromQueryFromJson(fields.Child("match_from_query"), source, fields.PathOf("match_from_query"));
+    }
     fields.Finish();
     const auto frame_error = [&](const char* key, int value) {
       if (value < 0) throw InputError(source, fields.PathOf(key), std::to_string(value) + "; expected a frame index >= 0");
@@ -76,13 +102,15 @@ std::vector<LoopCandidate> ReadLoopsFile(const std::filesystem::path& file, int 
 nlohmann::json LoopCandidatesToJson(const std::vector<LoopCandidate>& candidates) {
   nlohmann::json array = nlohmann::json::array();
   for (const LoopCandidate& c : candidates) {
-    array.push_back({{"query_frame", c.query_frame},
-                     {"match_frame", c.match_frame},
-                     {"detector", c.detector},
-                     {"score", c.score},
-                     {"verified", c.verified},
-                     {"accepted", c.accepted},
-                     {"inliers", c.inliers}});
+    nlohmann::json json = {{"query_frame", c.query_frame},
+                           {"match_frame", c.match_frame},
+                           {"detector", c.detector},
+                           {"score", c.score},
+                           {"verified", c.verified},
+                           {"accepted", c.accepted},
+                           {"inliers", c.inliers}};
+    if (c.match_from_query) json["match_from_query"] = io::TumPoseValues(*c.match_from_query);
+    array.push_back(json);
   }
   return {{"schema", kLoopsSchema}, {"candidates", array}};
 }

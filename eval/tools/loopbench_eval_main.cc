@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
       std::printf("loops (all accepted): precision %s, recall %s over %d ground-truth query frames, %d detections\n",
                   all["precision"].dump().c_str(), all["recall"].dump().c_str(), all["gt_query_frames"].get<int>(),
                   all["detections"].get<int>());
+      std::printf("%s", LoopPoseSummary(metrics, options).c_str());
       const auto& by_view = metrics["loops_by_view_change"];
       std::printf("recall by view change of the easiest partner (near: within %g m and %g deg; moderate: twice that):",
                   options.view_near_distance_m, options.view_near_angle_deg);

@@ -20,6 +20,8 @@ LoopGroundTruthOptions LoopsOptionsFromConfig(const nlohmann::json& config, cons
   fields.Read("frame_step", &options.frame_step);
   fields.Read("view_near_distance_m", &options.view_near_distance_m);
   fields.Read("view_near_angle_deg", &options.view_near_angle_deg);
+  fields.Read("pose_max_error_m", &options.pose_max_error_m);
+  fields.Read("pose_max_error_deg", &options.pose_max_error_deg);
   fields.Read("grid_cols", &options.overlap.grid_cols);
   fields.Read("grid_rows", &options.overlap.grid_rows);
   fields.Read("depth_tolerance_rel", &options.oracle.depth_tolerance_rel);
@@ -37,6 +39,8 @@ nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& o) {
             {"frame_step", o.frame_step},
             {"view_near_distance_m", o.view_near_distance_m},
             {"view_near_angle_deg", o.view_near_angle_deg},
+            {"pose_max_error_m", o.pose_max_error_m},
+            {"pose_max_error_deg", o.pose_max_error_deg},
             {"grid_cols", o.overlap.grid_cols},
             {"grid_rows", o.overlap.grid_rows},
             {"depth_tolerance_rel", o.oracle.depth_tolerance_rel},
@@ -53,16 +57,46 @@ std::string FileNamePart(const std::string& name) {
 }
 
 std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidates) {
-  std::string csv = "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap\n";
-  char head[64], tail[128];
+  std::string csv =
+      "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg\n";
+  char head[64], tail[128], pose[96];
   for (const LabelledCandidate& l : candidates) {
     const LoopCandidate& c = l.candidate;
     std::snprintf(head, sizeof(head), "%d,%d,", c.query_frame, c.match_frame);
-    std::snprintf(tail, sizeof(tail), ",%.9g,%d,%d,%d,%d,%.4f\n", c.score, c.verified ? 1 : 0, c.accepted ? 1 : 0,
+    std::snprintf(tail, sizeof(tail), ",%.9g,%d,%d,%d,%d,%.4f,", c.score, c.verified ? 1 : 0, c.accepted ? 1 : 0,
                   c.inliers, l.correct ? 1 : 0, l.overlap);
-    csv.append(head).append(c.detector).append(tail);
+    if (l.pose_error_m && l.pose_error_deg) {
+      std::snprintf(pose, sizeof(pose), "%.4f,%.4f", *l.pose_error_m, *l.pose_error_deg);
+    } else {
+      std::snprintf(pose, sizeof(pose), ",");  // two empty fields
+    }
+    csv.append(head).append(c.detector).append(tail).append(pose).append("\n");
   }
   return csv;
+}
+
+std::string LoopPoseSummary(const nlohmann::json& metrics, const LoopGroundTruthOptions& options) {
+  const nlohmann::json& loops = metrics.at("loops");
+  std::vector<std::string> names;  // the detectors, then "all" (JSON objects sort their keys)
+  for (const auto& [name, detector] : loops.items()) {
+    if (name != "all") names.push_back(name);
+  }
+  if (names.size() > 1) names.push_back("all");  // with one detector "all" holds the same detections
+  std::string summary;
+  for (const std::string& name : names) {
+    const nlohmann::json& pose = loops.at(name).at("loop_pose");
+    if (pose.is_null()) continue;
+    const nlohmann::json &t = pose.at("translation_error_m"), &r = pose.at("rotation_error_deg");
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "%d accepted with a pose, median error %.2f m %.1f deg, p90 %.2f m %.1f deg; "
+                  "%d within %g m and %g deg (precision with pose %.2f)\n",
+                  pose.at("detections_with_pose").get<int>(), t.at("median").get<double>(), r.at("median").get<double>(),
+                  t.at("p90").get<double>(), r.at("p90").get<double>(), pose.at("within_tolerance").get<int>(),
+                  options.pose_max_error_m, options.pose_max_error_deg, pose.at("precision_with_pose").get<double>());
+    summary += "loop poses (" + name + "): " + line;
+  }
+  return summary;
 }
 
 nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path& loops_file,

@@ -14,7 +14,8 @@
 namespace loopbench::eval {
 
 // The "loops" object of a tool config (unknown keys are errors):
-//   {"loops": {"min_overlap", "min_path_distance_m", "min_time_s", "frame_step", "grid_cols",
+//   {"loops": {"min_overlap", "min_path_distance_m", "min_time_s", "frame_step", "view_near_distance_m",
+//              "view_near_angle_deg", "pose_max_error_m", "pose_max_error_deg", "grid_cols",
 //              "grid_rows", "depth_tolerance_rel", "depth_tolerance_abs_m"}}
 LoopGroundTruthOptions LoopsOptionsFromConfig(const nlohmann::json& config, const std::string& source);
 nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& options);
@@ -25,9 +26,15 @@ nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& options);
 nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path& loops_file,
                         const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots);
 
-// candidates.csv: query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap
-// (one row per candidate, in loops.json's order; booleans 0/1).
+// candidates.csv: query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,
+// pose_error_m,pose_error_deg (one row per candidate, in loops.json's order; booleans 0/1; the
+// pose errors with 4 decimals, empty fields for a candidate without match_from_query).
 std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidates);
+
+// One line per detector of RunLoops' `metrics` whose accepted detections carry a pose ("all"
+// too when there are several detectors): counts, median and p90 errors, those within the
+// tolerances and the precision with pose. Empty when no detection has a pose.
+std::string LoopPoseSummary(const nlohmann::json& metrics, const LoopGroundTruthOptions& options);
 
 // A detector name as a file-name part: letters, digits, '-' and '_' kept, anything else '_'.
 std::string FileNamePart(const std::string& name);

@@ -280,15 +280,19 @@ void WriteTumTrajectory(const std::filesystem::path& file, const StampedTrajecto
   out += "# timestamp_s tx ty tz qx qy qz qw\n";
   for (const StampedPose& pose : trajectory) {
     out += FormatNsAsSeconds(pose.timestamp_ns);
-    const Eigen::Vector3d& t = pose.world_from_cam.translation;
-    const Eigen::Quaterniond& q = pose.world_from_cam.rotation;
-    for (const double value : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) {
+    for (const double value : TumPoseValues(pose.world_from_cam)) {
       out += ' ';
       AppendDouble(out, value);
     }
     out += '\n';
   }
   WriteFileAtomic(file, out);
+}
+
+std::array<double, 7> TumPoseValues(const geometry::Rigid3d& pose) {
+  const Eigen::Vector3d& t = pose.translation;
+  const Eigen::Quaterniond& q = pose.rotation;
+  return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
 }
 
 StampedTrajectory ReadKittiTrajectory(const std::filesystem::path& poses_file,

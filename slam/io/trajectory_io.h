@@ -5,6 +5,7 @@
 // (std::to_chars), so a written trajectory round-trips exactly; stamps get 9 decimals.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -26,6 +27,9 @@ using StampedTrajectory = std::vector<StampedPose>;
 // InputError naming the file and `line N` on a wrong column count, an unparsable or non-finite
 // number, a quaternion of norm < 1e-6, a timestamp not after the previous one, or no poses.
 StampedTrajectory ReadTumTrajectory(const std::filesystem::path& file);
+// A pose's 7 values in TUM order (tx ty tz qx qy qz qw): the layout of a TUM line without its
+// timestamp, used for single poses in JSON files too (loops.json's match_from_query).
+std::array<double, 7> TumPoseValues(const geometry::Rigid3d& pose);
 // Each line of `header_comment` becomes a '#' line above the column line. Atomic (temp + rename).
 void WriteTumTrajectory(const std::filesystem::path& file, const StampedTrajectory& trajectory,
                         const std::string& header_comment = "");

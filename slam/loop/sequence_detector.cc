@@ -12,6 +12,7 @@
 
 #include "slam/io/error.h"
 #include "slam/io/json_file.h"
+#include "slam/io/trajectory_io.h"
 #include "slam/loop/detector_frames.h"
 #include "slam/loop/frame_cache.h"
 #include "slam/loop/similarity_matrix.h"
@@ -626,11 +627,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"aligned_inliers", c.inliers},
                           {"rms_m", c.rms_m},
                           {"rotation_disagreement_deg", c.rotation_disagreement_deg},
-                          {"query_from_match",
-                           {c.query_from_match.translation.x(), c.query_from_match.translation.y(),
-                            c.query_from_match.translation.z(), c.query_from_match.rotation.x(),
-                            c.query_from_match.rotation.y(), c.query_from_match.rotation.z(),
-                            c.query_from_match.rotation.w()}},
+                          {"query_from_match", io::TumPoseValues(c.query_from_match)},
                           {"view_overlap", c.view_overlap},
                           {"confirms", c.confirms},
                           {"stereo_only", c.stereo_only},
@@ -646,13 +643,17 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
 nlohmann::json LoopsJson(const SequenceDetectorResult& result, const std::string& detector_name) {
   nlohmann::json candidates = nlohmann::json::array();
   for (const AppearanceCandidate& c : result.candidates) {
-    candidates.push_back({{"query_frame", c.query_frame},
-                          {"match_frame", c.match_frame},
-                          {"detector", detector_name},
-                          {"score", c.score},
-                          {"verified", c.verified},
-                          {"accepted", c.accepted},
-                          {"inliers", c.inliers}});
+    nlohmann::json candidate = {{"query_frame", c.query_frame},
+                                {"match_frame", c.match_frame},
+                                {"detector", detector_name},
+                                {"score", c.score},
+                                {"verified", c.verified},
+                                {"accepted", c.accepted},
+                                {"inliers", c.inliers}};
+    // The loop pose, for eval to score against the ground truth (eval/README.md): only a
+    // verified pair has one.
+    if (c.verified) candidate["match_from_query"] = io::TumPoseValues(c.query_from_match.Inverse());
+    candidates.push_back(std::move(candidate));
   }
   return {{"schema", "loopbench.loops/1"}, {"candidates", candidates}};
 }

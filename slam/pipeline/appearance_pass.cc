@@ -88,6 +88,7 @@ AppearancePassResult RunAppearancePass(const io::Dataset& dataset, const loop::V
     if (c.verified) {
       // The query keyframe's pose the loop asks for: the match keyframe's, then match_from_query.
       const geometry::Rigid3d match_from_query = c.query_from_match.Inverse();
+      candidate.match_from_query = match_from_query;
       candidate.world_from_cam_loop = before[static_cast<size_t>(match_keyframe)] * match_from_query;
       const geometry::Rigid3d& query_now = before[static_cast<size_t>(query_keyframe)];
       candidate.position_jump_m = (candidate.world_from_cam_loop.translation - query_now.translation).norm();

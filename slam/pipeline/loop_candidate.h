@@ -1,6 +1,7 @@
 // One candidate loop as run writes it to loops.json and loop_candidates.json.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,9 @@ struct LoopCandidate {
   // (empty when no stage reached a pose).
   std::string verified_by;
   geometry::Rigid3d world_from_cam_loop;  // (R_b, t_b), valid when RANSAC found consensus
+  // The query camera in the matched keyframe's camera by the loop's own geometry, for eval to
+  // score (loops.json's match_from_query): set when the candidate verified.
+  std::optional<geometry::Rigid3d> match_from_query;
 };
 
 // The reason given to a verified voting loop that no earlier loop agrees with (yet).

@@ -218,6 +218,8 @@ void SlamSystem::RunVoting(int frame_index, std::int64_t timestamp_ns, const cv:
   candidate.position_jump_m = verified.position_jump_m;
   candidate.rotation_jump_deg = verified.rotation_jump_deg;
   candidate.world_from_cam_loop = verified.world_from_cam;
+  // The keyframe's pose as the verification saw it: its landmarks are where the loop pose came from.
+  if (verified.success) candidate.match_from_query = keyframe.world_from_cam.Inverse() * verified.world_from_cam;
   candidate.view_overlap = chosen->view_overlap;
   if (verified.num_inliers > 0) {
     candidate.verified_by = verified.searched ? "guided_ncc" : verified.guided ? "guided_klt" : "matcher";

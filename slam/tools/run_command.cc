@@ -210,21 +210,22 @@ int Run(const RunArgs& args) {
     io::WriteFileAtomic(out / "frames.csv", frames_csv);
     nlohmann::json candidates = nlohmann::json::array();
     for (const auto& c : system.loop_candidates()) {
-      candidates.push_back({{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"detector", c.detector},
-                            {"score", c.score}, {"verified", c.verified}, {"accepted", c.accepted}, {"inliers", c.inliers}});
+      nlohmann::json candidate = {{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"detector", c.detector},
+                                  {"score", c.score}, {"verified", c.verified}, {"accepted", c.accepted}, {"inliers", c.inliers}};
+      if (c.match_from_query) candidate["match_from_query"] = io::TumPoseValues(*c.match_from_query);
+      candidates.push_back(std::move(candidate));
     }
     io::WriteJsonFileAtomic(out / "loops.json", {{"schema", "loopbench.loops/1"}, {"candidates", candidates}});
-    // What loops.json (eval's format) has no room for: why a candidate was rejected, and the loop pose.
+    // What loops.json (eval's format) has no room for: why a candidate was rejected, and the loop
+    // pose in the map's frame.
     nlohmann::json details = nlohmann::json::array();
     for (const auto& c : system.loop_candidates()) {
-      const auto& q = c.world_from_cam_loop.rotation;
-      const auto& t = c.world_from_cam_loop.translation;
       details.push_back({{"query_frame", c.query_frame}, {"match_frame", c.match_frame}, {"match_keyframe", c.match_keyframe},
                          {"votes", c.votes}, {"correspondences", c.correspondences}, {"inliers", c.inliers},
                          {"rms_px", c.rms_px}, {"position_jump_m", c.position_jump_m},
                          {"rotation_jump_deg", c.rotation_jump_deg}, {"view_overlap", c.view_overlap}, {"verified_by", c.verified_by},
                          {"accepted", c.accepted}, {"message", c.message},
-                         {"world_from_cam_loop", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}}});
+                         {"world_from_cam_loop", io::TumPoseValues(c.world_from_cam_loop)}});
     }
     io::WriteJsonFileAtomic(out / "loop_candidates.json", {{"schema", "loopbench.loop_candidates/1"},
                                                            {"pose_layout", "tx ty tz qx qy qz qw (TUM)"},

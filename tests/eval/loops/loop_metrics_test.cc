@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "eval/loops/ground_truth_loops.h"
 #include "eval/loops/loop_evaluation.h"
 #include "eval/oracle/dataset_frames.h"
@@ -143,6 +146,113 @@ TEST(LoopMetrics, EmptyInputsGiveNullsNotZeros) {
   for (const char* key : {"precision", "recall", "recall_at_100_precision", "detections", "true_positives", "gt_query_frames"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
+}
+
+// A candidate labelled by hand, with the pose error eval would have computed from match_from_query.
+LabelledCandidate WithPose(LoopCandidate c, bool correct, std::optional<double> error_m, std::optional<double> error_deg) {
+  LabelledCandidate l{std::move(c), correct};
+  l.pose_error_m = error_m;
+  l.pose_error_deg = error_deg;
+  return l;
+}
+
+TEST(LoopMetrics, LoopPoseCountsPosesWithinToleranceOfTrueLoops) {
+  const std::vector<LabelledCandidate> candidates = {
+      WithPose(Candidate(30, 6, "vote", 0.9, true), true, 0.1, 2.0),    // a true loop, a good pose
+      WithPose(Candidate(31, 7, "vote", 0.8, true), true, 3.0, 1.0),    // a true loop, its pose 3 m off
+      WithPose(Candidate(35, 23, "vote", 0.7, true), false, 0.2, 4.0),  // a false loop, a good pose
+      WithPose(Candidate(40, 16, "vote", 0.6, true), true, std::nullopt, std::nullopt),  // no pose
+      WithPose(Candidate(41, 17, "bow", 1.0, true), true, std::nullopt, std::nullopt),   // a detector without poses
+  };
+  const std::set<int> gt_query_frames = {30, 31, 40, 41};
+  const std::vector<DetectorMetrics> metrics = ComputeLoopMetrics(candidates, gt_query_frames);
+  const DetectorMetrics& vote = Find(metrics, "vote");
+  EXPECT_EQ(vote.detections, 4);
+  EXPECT_EQ(vote.true_positives, 3);  // the pose does not change the labels
+  ASSERT_TRUE(vote.loop_pose.has_value());
+  const LoopPoseMetrics& pose = *vote.loop_pose;
+  EXPECT_EQ(pose.detections_with_pose, 3);
+  EXPECT_EQ(pose.within_tolerance, 2);  // (30, 6) and (35, 23)
+  EXPECT_EQ(pose.true_positives_within_tolerance, 1);
+  EXPECT_DOUBLE_EQ(pose.precision_with_pose, 1.0 / 3);
+  EXPECT_EQ(pose.detected_query_frames_with_pose, 1);
+  EXPECT_DOUBLE_EQ(*pose.recall_with_pose, 1.0 / 4);
+  // Nearest rank over {0.1, 0.2, 3.0} m and {1, 2, 4} deg: p50 = the 2nd, p90 = the 3rd (ceil(2.7)).
+  EXPECT_DOUBLE_EQ(pose.translation_error_m.median, 0.2);
+  EXPECT_DOUBLE_EQ(pose.translation_error_m.p90, 3.0);
+  EXPECT_DOUBLE_EQ(pose.translation_error_m.max, 3.0);
+  EXPECT_DOUBLE_EQ(pose.rotation_error_deg.median, 2.0);
+  EXPECT_DOUBLE_EQ(pose.rotation_error_deg.p90, 4.0);
+  EXPECT_DOUBLE_EQ(pose.rotation_error_deg.max, 4.0);
+  const nlohmann::json json = LoopMetricsJson(vote)["loop_pose"];
+  EXPECT_EQ(json["detections_with_pose"], 3);
+  EXPECT_EQ(json["within_tolerance"], 2);
+  EXPECT_EQ(json["true_positives_within_tolerance"], 1);
+  EXPECT_DOUBLE_EQ(json["precision_with_pose"].get<double>(), 1.0 / 3);
+  EXPECT_DOUBLE_EQ(json["recall_with_pose"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(json["translation_error_m"]["median"].get<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(json["rotation_error_deg"]["p90"].get<double>(), 4.0);
+
+  const DetectorMetrics& bow = Find(metrics, "bow");
+  EXPECT_EQ(bow.detections, 1);
+  EXPECT_FALSE(bow.loop_pose.has_value());
+  EXPECT_TRUE(LoopMetricsJson(bow).contains("loop_pose"));
+  EXPECT_TRUE(LoopMetricsJson(bow)["loop_pose"].is_null());
+  const DetectorMetrics& all = Find(metrics, "all");
+  ASSERT_TRUE(all.loop_pose.has_value());
+  EXPECT_EQ(all.loop_pose->detections_with_pose, 3);
+
+  // A wider translation tolerance takes the 3 m pose in; the labels and precision stay.
+  LoopGroundTruthOptions wide;
+  wide.pose_max_error_m = 5;
+  const DetectorMetrics wide_vote = Find(ComputeLoopMetrics(candidates, gt_query_frames, {}, wide), "vote");
+  EXPECT_EQ(wide_vote.loop_pose->true_positives_within_tolerance, 2);
+  EXPECT_DOUBLE_EQ(*wide_vote.loop_pose->recall_with_pose, 2.0 / 4);
+  EXPECT_DOUBLE_EQ(*wide_vote.precision, *vote.precision);
+}
+
+TEST(LoopMetrics, LoopPoseTakesTheFirstAcceptedCopyAndBothTolerances) {
+  const std::vector<LabelledCandidate> candidates = {
+      WithPose(Candidate(30, 6, "vote", 0.9, false), true, 7.0, 50.0),  // not accepted: not the pair's pose
+      WithPose(Candidate(30, 6, "vote", 0.5, true), true, 0.1, 1.0),    // the first accepted copy
+      WithPose(Candidate(30, 6, "vote", 0.7, true), true, 6.0, 40.0),   // a later accepted copy
+      WithPose(Candidate(31, 7, "vote", 0.8, true), true, 0.05, 12.0),  // within 1 m, beyond 10 deg
+      WithPose(Candidate(32, 8, "vote", 0.8, false), true, 0.05, 1.0),  // not accepted: no detection
+  };
+  const DetectorMetrics vote = Find(ComputeLoopMetrics(candidates, {30, 31, 32}), "vote");
+  EXPECT_EQ(vote.detections, 2);
+  ASSERT_TRUE(vote.loop_pose.has_value());
+  EXPECT_EQ(vote.loop_pose->detections_with_pose, 2);
+  EXPECT_EQ(vote.loop_pose->within_tolerance, 1);
+  EXPECT_EQ(vote.loop_pose->true_positives_within_tolerance, 1);
+  EXPECT_DOUBLE_EQ(vote.loop_pose->translation_error_m.max, 0.1);
+  EXPECT_DOUBLE_EQ(vote.loop_pose->translation_error_m.median, 0.05);  // the lower of two
+  EXPECT_DOUBLE_EQ(vote.loop_pose->rotation_error_deg.p90, 12.0);      // ceil(1.8) = the 2nd
+  // A detector whose accepted pairs carry no pose, and no candidates at all: null, not zeros.
+  EXPECT_FALSE(ComputeLoopMetrics({{Candidate(9, 1, "vote", 1, true), true}}, {9})[0].loop_pose.has_value());
+  EXPECT_TRUE(LoopMetricsJson(ComputeLoopMetrics({}, {})[0])["loop_pose"].is_null());
+}
+
+TEST(LoopMetrics, PoseTolerancesMustBePositiveAndFinite) {
+  for (const double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    LoopGroundTruthOptions options;
+    options.pose_max_error_m = bad;
+    try {
+      options.Check();
+      ADD_FAILURE() << "accepted pose_max_error_m " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "loops.pose_max_error_m");
+    }
+    options = {};
+    options.pose_max_error_deg = bad;
+    try {
+      options.Check();
+      ADD_FAILURE() << "accepted pose_max_error_deg " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "loops.pose_max_error_deg");
+    }
+  }
+  EXPECT_NO_THROW(LoopGroundTruthOptions().Check());
 }
 
 TEST(LoopMetrics, TiedScoresShareOneThreshold) {

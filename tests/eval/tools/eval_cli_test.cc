@@ -29,6 +29,19 @@ std::string Slurp(const std::filesystem::path& file) {
   return s.str();
 }
 
+// The fields of one CSV line, empty ones included ("a,,b," gives 4).
+std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> fields(1);
+  for (const char c : line) {
+    if (c == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
 Result RunTool(const std::filesystem::path& exe, const std::string& args, const std::filesystem::path& scratch) {
   const std::filesystem::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
   const std::string command = "'" + exe.string() + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
@@ -88,6 +101,85 @@ TEST_F(EvalCli, BadLoopsFileExitsTwoWithOneLineNamingIt) {
                             scratch_.path());
   EXPECT_EQ(option.exit_code, 2);
   EXPECT_EQ(option.err, "loopbench-eval: --set: loops.min_overlp: unknown key (a typo? keys are checked, not ignored)\n");
+}
+
+// Loop poses against the dataset's ground truth: the exact relative pose scores 0, one shifted by
+// 2 m scores 2 m and is beyond the 1 m tolerance (until the option widens it).
+TEST_F(EvalCli, LoopsScoresTheLoopPoses) {
+  const io::Dataset dataset = io::Dataset::Open(dataset_);
+  const auto match_from_query = [&](int query, int match) {
+    return dataset.groundtruth()[static_cast<size_t>(match)].world_from_cam.Inverse() *
+           dataset.groundtruth()[static_cast<size_t>(query)].world_from_cam;
+  };
+  LoopCandidate exact{31, 6, "vote", 1.0, true, true, 40};  // 15 deg apart: not the identity
+  exact.match_from_query = match_from_query(31, 6);
+  ASSERT_GT(exact.match_from_query->translation.norm(), 0.3);
+  LoopCandidate shifted{40, 16, "vote", 0.5, true, true, 30};
+  shifted.match_from_query = match_from_query(40, 16);
+  shifted.match_from_query->translation += Eigen::Vector3d(0, 2, 0);
+  const LoopCandidate no_pose{30, 6, "vote", 0.7, true, true, 35};
+  const std::filesystem::path loops = scratch_.path() / "loops.json";
+  WriteLoopsFile(loops, {exact, shifted, no_pose});
+  const std::filesystem::path out = scratch_.path() / "eval";
+  const std::string args = "loops --no-plots --dataset " + Quote(dataset_) + " --loops " + Quote(loops) + " --out " + Quote(out);
+  const Result r = RunTool(EvalExe(), args, scratch_.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  std::istringstream csv(Slurp(out / "candidates.csv"));
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(csv, line);) rows.push_back(CsvFields(line));
+  ASSERT_EQ(rows.size(), 4u);
+  const auto column = std::find(rows[0].begin(), rows[0].end(), "pose_error_m") - rows[0].begin();
+  ASSERT_EQ(static_cast<size_t>(column) + 2, rows[0].size());  // appended: pose_error_m, pose_error_deg
+  EXPECT_EQ(rows[0].back(), "pose_error_deg");
+  EXPECT_NEAR(std::stod(rows[1][column]), 0.0, 1e-3);
+  EXPECT_NEAR(std::stod(rows[1][column + 1]), 0.0, 1e-3);
+  EXPECT_NEAR(std::stod(rows[2][column]), 2.0, 1e-3);
+  EXPECT_NEAR(std::stod(rows[2][column + 1]), 0.0, 1e-3);
+  EXPECT_EQ(rows[3][column], "");
+  EXPECT_EQ(rows[3][column + 1], "");
+
+  const nlohmann::json m = io::ReadJsonFile(out / "metrics.json");
+  const nlohmann::json& pose = m["loops"]["vote"]["loop_pose"];
+  ASSERT_TRUE(pose.is_object()) << m["loops"]["vote"].dump();
+  EXPECT_EQ(pose["detections_with_pose"], 2);
+  EXPECT_EQ(pose["within_tolerance"], 1);
+  EXPECT_EQ(pose["true_positives_within_tolerance"], 1);  // (31, 6) and (40, 16) are ground-truth loops
+  EXPECT_DOUBLE_EQ(pose["precision_with_pose"].get<double>(), 0.5);
+  EXPECT_NEAR(pose["translation_error_m"]["max"].get<double>(), 2.0, 1e-9);
+  EXPECT_EQ(m["loops"]["vote"]["true_positives"], 3);  // the pose does not change the label
+  EXPECT_EQ(m["loops_ground_truth"]["pose_max_error_m"], 1.0);
+  EXPECT_EQ(m["loops_ground_truth"]["pose_max_error_deg"], 10.0);
+  EXPECT_NE(r.out.find("loop poses (vote): 2 accepted with a pose, median error 0.00 m 0.0 deg, p90 2.00 m 0.0 deg; "
+                       "1 within 1 m and 10 deg (precision with pose 0.50)\n"),
+            std::string::npos)
+      << r.out;
+
+  // The tolerance is an option, echoed in config.json.
+  const Result wide = RunTool(EvalExe(), args + " --set loops.pose_max_error_m=2.5", scratch_.path());
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  EXPECT_EQ(io::ReadJsonFile(out / "metrics.json")["loops"]["vote"]["loop_pose"]["within_tolerance"], 2);
+  EXPECT_EQ(io::ReadJsonFile(out / "config.json")["loops"]["pose_max_error_m"], 2.5);
+  const Result bad_option = RunTool(EvalExe(), args + " --set loops.pose_max_error_deg=0", scratch_.path());
+  EXPECT_EQ(bad_option.exit_code, 2);
+  EXPECT_NE(bad_option.err.find("loops.pose_max_error_deg"), std::string::npos) << bad_option.err;
+}
+
+TEST_F(EvalCli, MalformedLoopPoseExitsTwoWithOneLineNamingIt) {
+  const std::filesystem::path loops = scratch_.path() / "loops.json";
+  std::ofstream(loops) << R"({"schema": "loopbench.loops/1", "candidates": [
+      {"query_frame": 30, "match_frame": 6, "detector": "vote", "score": 1, "verified": true, "accepted": true,
+       "inliers": 3, "match_from_query": [0, 0, 0, 0, 0, 0, 1]},
+      {"query_frame": 31, "match_frame": 6, "detector": "vote", "score": 1, "verified": true, "accepted": true,
+       "inliers": 3, "match_from_query": [0, 0, 0, 0, 0, 1]}]})";
+  const std::filesystem::path out = scratch_.path() / "eval";
+  const Result r = RunTool(EvalExe(), "loops --dataset " + Quote(dataset_) + " --loops " + Quote(loops) + " --out " + Quote(out),
+                       scratch_.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "loopbench-eval: " + loops.string() +
+                       ": candidates[1].match_from_query: expected 7 finite numbers [tx, ty, tz, qx, qy, qz, qw]\n");
+  EXPECT_FALSE(std::filesystem::exists(out / "metrics.json"));
+  EXPECT_EQ(io::ReadJsonFile(out / "run.json")["status"], "failed");
 }
 
 // The trajectory inputs users get wrong most: each is one line naming the file, exit code 2.
@@ -158,8 +250,10 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   std::vector<std::string> rows;
   for (std::string line; std::getline(csv, line);) rows.push_back(line);
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(rows[0], "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap");
-  const auto overlap_of = [](const std::string& row) { return std::stod(row.substr(row.rfind(',') + 1)); };
+  EXPECT_EQ(rows[0], "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg");
+  const auto overlap_of = [](const std::string& row) { return std::stod(CsvFields(row).at(8)); };
+  EXPECT_EQ(CsvFields(rows[1]).size(), 11u) << rows[1];  // candidates without a pose: two empty fields
+  EXPECT_EQ(rows[1].substr(rows[1].size() - 2), ",,") << rows[1];
   const std::string first_prefix = "30,6,vote,1,1,1,40,", second_prefix = "35,23,vote,0.5,1,1,12,";
   ASSERT_EQ(rows[1].rfind(first_prefix, 0), 0u) << rows[1];
   ASSERT_EQ(rows[2].rfind(second_prefix, 0), 0u) << rows[2];

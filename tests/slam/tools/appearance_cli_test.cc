@@ -65,6 +65,32 @@ std::string Slurp(const fs::path& file) {
 
 int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
+// Checks loops.json's loop poses (match_from_query, [tx ty tz qx qy qz qw]) against the dataset's
+// ground truth: every verified candidate has one, within max_error_m and max_error_deg of
+// inverse(world_from_match) * world_from_query, and no other candidate has one. Returns how many
+// were checked.
+int ExpectLoopPosesNearGroundTruth(const nlohmann::json& loops, const fs::path& dataset, double max_error_m,
+                                   double max_error_deg) {
+  const io::StampedTrajectory truth = io::ReadTumTrajectory(dataset / "groundtruth.txt");
+  int checked = 0;
+  for (const auto& c : loops.at("candidates")) {
+    const bool verified = c.at("verified").get<bool>();
+    EXPECT_EQ(c.contains("match_from_query"), verified) << c.dump();
+    if (!verified || !c.contains("match_from_query")) continue;
+    const std::vector<double> v = c.at("match_from_query").get<std::vector<double>>();
+    EXPECT_EQ(v.size(), 7u) << c.dump();
+    if (v.size() != 7) continue;
+    const geometry::Rigid3d estimate(Eigen::Quaterniond(v[6], v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2]));
+    const geometry::Rigid3d gt = truth.at(c.at("match_frame").get<size_t>()).world_from_cam.Inverse() *
+                                 truth.at(c.at("query_frame").get<size_t>()).world_from_cam;
+    const geometry::Rigid3d error = gt.Inverse() * estimate;
+    EXPECT_LE(error.translation.norm(), max_error_m) << c.dump();
+    EXPECT_LE(geometry::RotationAngleRad(error.rotation) * 180 / M_PI, max_error_deg) << c.dump();
+    ++checked;
+  }
+  return checked;
+}
+
 // One dataset and vocabulary for all tests (training takes a second).
 class AppearanceCli : public ::testing::Test {
  protected:
@@ -186,6 +212,21 @@ TEST_F(AppearanceCli, OutputsAreTheSameBytesAtOneAndTwoThreads) {
   const nlohmann::json parsed = nlohmann::json::parse(candidates[1]);
   for (const auto& c : parsed.at("candidates")) verified += c.at("verified").get<bool>() ? 1 : 0;
   EXPECT_GT(verified, 0);
+  // Each verified pair's loop pose is in loops.json, for eval to score: the inverse of the
+  // diagnostics' query_from_match, and near the ground truth's.
+  const nlohmann::json parsed_loops = nlohmann::json::parse(loops[1]);
+  EXPECT_EQ(ExpectLoopPosesNearGroundTruth(parsed_loops, Dir() / "revisit", 0.05, 2.0), verified);
+  for (size_t k = 0; k < parsed.at("candidates").size(); ++k) {
+    const auto& diagnostic = parsed.at("candidates")[k];
+    const auto& loop = parsed_loops.at("candidates").at(k);
+    if (!diagnostic.at("verified").get<bool>()) continue;
+    const std::vector<double> q = diagnostic.at("query_from_match").get<std::vector<double>>();
+    const std::vector<double> m = loop.at("match_from_query").get<std::vector<double>>();
+    const geometry::Rigid3d query_from_match(Eigen::Quaterniond(q[6], q[3], q[4], q[5]), Eigen::Vector3d(q[0], q[1], q[2]));
+    const geometry::Rigid3d match_from_query(Eigen::Quaterniond(m[6], m[3], m[4], m[5]), Eigen::Vector3d(m[0], m[1], m[2]));
+    EXPECT_LT((query_from_match * match_from_query).translation.norm(), 1e-9) << loop.dump();
+    EXPECT_LT(geometry::RotationAngleRad((query_from_match * match_from_query).rotation), 1e-9) << loop.dump();
+  }
   EXPECT_EQ(candidates[1], candidates[2]);
   EXPECT_EQ(loops[1], loops[2]);
 }
@@ -275,6 +316,8 @@ TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
     EXPECT_LT(c.at("match_frame").get<int>(), c.at("query_frame").get<int>());
     accepted += c.at("accepted").get<bool>();
   }
+  // The loop poses reach loops.json from the pass too.
+  EXPECT_GE(ExpectLoopPosesNearGroundTruth(loops, Dir() / "revisit", 0.05, 2.0), accepted);
   // Every accepted appearance loop with the geometry's own counts is one edge of the pose graph
   // (those accepted from a confirmed sequence's lower counts are not).
   EXPECT_LE(summary.at("loop_edges").get<int>(), accepted) << summary.dump();
