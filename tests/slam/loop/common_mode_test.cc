@@ -12,6 +12,8 @@ namespace {
 // Rank-1 "background similarity" c u u^T (every image a little alike, as with bricks or leaves)
 // plus a loop streak: images 40..59 revisit 5..24, similarity 0.6 (symmetric).
 Eigen::MatrixXd RankOnePlusStreak(int n, Eigen::MatrixXd* streak) {
+  // The streak's cells reach row 59 (Eigen does not check bounds in a release build).
+  LB_CHECK(n >= 60, "a matrix that holds the streak");
   Eigen::VectorXd u(n);
   for (int i = 0; i < n; ++i) u(i) = 0.5 + 0.3 * std::sin(0.1 * i);
   *streak = Eigen::MatrixXd::Zero(n, n);
@@ -100,7 +102,7 @@ TEST(CommonMode, SignCoherenceOutOfRangeIsAnError) {
 
 TEST(CommonMode, DisabledPassesThrough) {
   Eigen::MatrixXd streak;
-  const Eigen::MatrixXd m = RankOnePlusStreak(30, &streak);
+  const Eigen::MatrixXd m = RankOnePlusStreak(80, &streak);
   CommonModeOptions options;
   options.enabled = false;
   const CommonModeResult result = RemoveCommonMode(m, options);
