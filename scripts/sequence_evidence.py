@@ -6,7 +6,8 @@ its pairs (loop.appearance.min_verified_pairs and min_verified_fraction over the
 is no look-alike of a stronger sequence, and it is not ruled out transitively. A sequence that
 misses the fraction by a pair or two takes all of its pairs with it, so the recall moves by more
 than the tuning does (the lobby's sequence 530-845 against 0-245 confirms 51 of 106 pairs at one
-noise seed and passes at another). This prints each sequence's verdict and the geometry's
+noise seed and passes at another), unless a third pass closes enough of its pairs
+(loop.appearance.triangle_min_pairs). This prints each sequence's verdict and the geometry's
 verdict on each of its pairs in order:
 
   scripts/sequence_evidence.py APPEARANCE_OUT [--eval EVAL_OUT] [--all]
@@ -18,7 +19,9 @@ appearance_candidates.json and config.json). A pair is drawn as
   n  a temporal neighbour (near_revisit_s, min_time_apart_s): counts neither way
   .  tried and not verified
   _  not tried (verify_step)
-and, below, A for each pair that was accepted as a loop. --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
+and, below, A for each pair that was accepted as a loop, T for each confirming pair that a third
+pass closed (loop.appearance.triangle_min_pairs: a sequence under the fraction is accepted when
+enough of its pairs are). --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
 --out folder of `loopbench-eval loops`) adds why each missed ground-truth revisit frame was
 missed, split by the view change to its easiest partner. Bad input: one line naming the file,
 exit 2.
@@ -66,6 +69,8 @@ def load(folder):
                              "candidate of sequence %d; expected 0-%d (sequences.json)" % (index, len(sequences) - 1))
         for key in ("verified", "confirms", "accepted", "near_neighbour", "extension", "significant", "look_alike"):
             take(c, cand_path, place, key, "bool")
+        # Written since the third-pass test (loop.appearance.triangle_min_pairs); absent in older outputs.
+        c["triangle"] = Fields(c, place, cand_path).take("triangle", "bool", default=False)
         take(c, cand_path, place, "message", "string")
         by_sequence[index].append(c)
     return sequences, by_sequence, min_pairs, min_fraction
@@ -91,6 +96,10 @@ def verdict(sequence, pairs, min_pairs, min_fraction):
     tried = [c for c in own if c["message"] and not c["near_neighbour"]]
     confirming = sum(c["confirms"] for c in own)
     if any(c["accepted"] for c in pairs):
+        closed = sum(c["triangle"] for c in own)
+        if closed and confirming < min_fraction * len(tried):
+            return "accepted: %d pairs closed by a third pass (under min_verified_fraction %.2f)" % (
+                closed, min_fraction), confirming, len(tried)
         return "accepted", confirming, len(tried)
     if sequence["look_alike"]:
         return "look-alike", confirming, len(tried)
@@ -150,6 +159,8 @@ def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything)
             print("     " + label + pattern)
             if any(c["accepted"] for c in part):
                 print("     " + " " * len(label) + "".join("A" if c["accepted"] else " " for c in part).rstrip())
+            if any(c["triangle"] for c in part):
+                print("     " + " " * len(label) + "".join("T" if c["triangle"] else " " for c in part).rstrip())
 
 
 def print_misses(queries, by_sequence):

@@ -17,6 +17,7 @@
 #include "slam/loop/frame_cache.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/tfidf.h"
+#include "slam/loop/triangle_confirmation.h"
 
 namespace loopbench::loop {
 namespace {
@@ -61,6 +62,10 @@ void SequenceDetectorOptions::Check() const {
   if (!(neighbour_agreement_deg > 0)) fail("neighbour_agreement_deg", "expected an angle > 0");
   if (extend_pairs < 0) fail("extend_pairs", "expected an integer >= 0");
   if (extend_max_gap < 0) fail("extend_max_gap", "expected an integer >= 0");
+  if (triangle_min_pairs < 0) fail("triangle_min_pairs", "expected an integer >= 0");
+  if (triangle_rows < 0) fail("triangle_rows", "expected an integer >= 0");
+  if (!(triangle_agreement_m > 0)) fail("triangle_agreement_m", "expected a distance > 0");
+  if (!(triangle_agreement_deg > 0)) fail("triangle_agreement_deg", "expected an angle > 0");
   if (corner_pose_neighbour_pairs < 1) fail("corner_pose_neighbour_pairs", "expected an integer >= 1");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(min_time_apart_s >= 0)) fail("min_time_apart_s", "expected a time >= 0");
@@ -98,6 +103,10 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("corner_pose_neighbour_pairs", &o.corner_pose_neighbour_pairs);
   fields.Read("extend_pairs", &o.extend_pairs);
   fields.Read("extend_max_gap", &o.extend_max_gap);
+  fields.Read("triangle_min_pairs", &o.triangle_min_pairs);
+  fields.Read("triangle_rows", &o.triangle_rows);
+  fields.Read("triangle_agreement_m", &o.triangle_agreement_m);
+  fields.Read("triangle_agreement_deg", &o.triangle_agreement_deg);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("min_time_apart_s", &o.min_time_apart_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
@@ -135,6 +144,10 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"corner_pose_neighbour_pairs", o.corner_pose_neighbour_pairs},
           {"extend_pairs", o.extend_pairs},
           {"extend_max_gap", o.extend_max_gap},
+          {"triangle_min_pairs", o.triangle_min_pairs},
+          {"triangle_rows", o.triangle_rows},
+          {"triangle_agreement_m", o.triangle_agreement_m},
+          {"triangle_agreement_deg", o.triangle_agreement_deg},
           {"near_revisit_s", o.near_revisit_s},
           {"min_time_apart_s", o.min_time_apart_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
@@ -412,6 +425,54 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
   for (const auto& pairs : chain_pairs) result.candidates.insert(result.candidates.end(), pairs.begin(), pairs.end());
 }
 
+void AcceptTriangleConfirmed(const std::vector<bool>& verified_pair, const std::vector<SequenceEvidence>& evidence,
+                             const std::vector<bool>& geometry_run, const SequenceDetectorOptions& options,
+                             std::vector<bool>* accepted_sequence_ptr, SequenceDetectorResult* result_ptr) {
+  SequenceDetectorResult& result = *result_ptr;
+  std::vector<bool>& accepted_sequence = *accepted_sequence_ptr;
+  const size_t num_sequences = result.sequences.size();
+  LB_CHECK(verified_pair.size() <= result.candidates.size() && evidence.size() == num_sequences &&
+               geometry_run.size() == num_sequences && accepted_sequence.size() == num_sequences,
+           "one flag per candidate and per sequence");
+  if (options.triangle_min_pairs == 0) return;
+  std::map<int, int> row_of;  // dataset frame -> matrix row
+  for (size_t r = 0; r < result.frames.size(); ++r) row_of[result.frames[r]] = static_cast<int>(r);
+  // Only the loops of sequences accepted before this test: a sequence accepted here closes no
+  // other, so one weak link cannot carry a chain.
+  std::vector<RowLoop> accepted_loops;
+  for (const AppearanceCandidate& c : result.candidates) {
+    if (c.accepted && accepted_sequence[static_cast<size_t>(c.sequence)]) {
+      accepted_loops.push_back({row_of.at(c.query_frame), row_of.at(c.match_frame), c.query_from_match});
+    }
+  }
+  const TriangleIndex index(accepted_loops);
+  TriangleOptions triangle;
+  triangle.rows = options.triangle_rows;
+  triangle.min_apart_rows = options.sequence.min_separation;
+  triangle.agreement_m = options.triangle_agreement_m;
+  triangle.agreement_deg = options.triangle_agreement_deg;
+  std::vector<int> closed(num_sequences, 0);
+  for (size_t k = 0; k < verified_pair.size(); ++k) {
+    AppearanceCandidate& c = result.candidates[k];
+    const size_t s = static_cast<size_t>(c.sequence);
+    // Candidates: significant sequences with the geometry's evidence, enough confirming pairs
+    // of their own, not accepted and not a look-alike.
+    if (!geometry_run[s] || accepted_sequence[s] || result.look_alike[s] || !c.confirms ||
+        evidence[s].confirming_pairs < options.min_verified_pairs) {
+      continue;
+    }
+    c.triangle = index.ClosesTriangle(row_of.at(c.query_frame), row_of.at(c.match_frame), c.query_from_match, triangle);
+    closed[s] += c.triangle;
+  }
+  for (size_t s = 0; s < num_sequences; ++s) {
+    if (closed[s] >= options.triangle_min_pairs) accepted_sequence[s] = true;
+  }
+  for (size_t k = 0; k < verified_pair.size(); ++k) {
+    AppearanceCandidate& c = result.candidates[k];
+    if (closed[static_cast<size_t>(c.sequence)] >= options.triangle_min_pairs) c.accepted = verified_pair[k];
+  }
+}
+
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
                                              const SequenceDetectorOptions& options, std::vector<int> frames,
                                              const AppearanceProgress& progress) {
@@ -587,6 +648,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   // can claim the query frames (the strongest appearance match may be a shifted streak on a
   // repetitive texture that no geometry confirms).
   // Pairs tried: those the geometry ran on (verify_step skips the others; they carry no message).
+  // What the geometry accepted, for the sequences a third pass may still accept (below).
+  std::vector<bool> verified_pair(result.candidates.size());
+  for (size_t k = 0; k < result.candidates.size(); ++k) verified_pair[k] = result.candidates[k].accepted;
   for (AppearanceCandidate& c : result.candidates) {
     if (!confirmed(static_cast<size_t>(c.sequence))) c.accepted = false;
   }
@@ -607,6 +671,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     c.look_alike = true;
     c.accepted = false;
   }
+  AcceptTriangleConfirmed(verified_pair, evidence, geometry_run, options, &accepted_sequence, &result);
   arena.execute([&] { ExtendAcceptedSequences(accepted_sequence, verify, options, &result); });
   return result;
 }
@@ -635,6 +700,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"corner_pose", c.corner_pose},
                           {"guided", c.guided},
                           {"extension", c.extension},
+                          {"triangle", c.triangle},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

@@ -152,6 +152,27 @@ struct SequenceDetectorOptions {
   // false; 16 or 40 pairs find no more. 0 = off.
   int extend_pairs = 8;
   int extend_max_gap = 1;
+  // A significant sequence that its own pairs do not confirm (under min_verified_fraction, with
+  // at least min_verified_pairs confirming) is accepted when at least triangle_min_pairs of its
+  // confirming pairs (q, b) are closed by a third pass z: loops of the sequences accepted so far
+  // join z to rows within triangle_rows of q and of b, z is more than sequence.min_separation rows
+  // from both, and the pair's pose agrees with the composition through z within
+  // triangle_agreement_m and triangle_agreement_deg (slam/loop/triangle_confirmation.h). Why: the
+  // fraction is the defence against look-alikes, but it also rejects true revisits whose path
+  // crosses a bridge of failed pairs (the 0.2.0 lobby at seed 0: frames 530-845 against 0-245,
+  // 51 of 106 pairs confirm, 70 verify, all true), and a third pass sees the same place as both,
+  // which a look-alike is not. Only confirming pairs count, and only loops accepted before this
+  // test close them (no chains). Measured at 320x240 (recall at precision 1.0): that lobby
+  // sequence has 12 such pairs and is accepted, lobby 0.464 -> 0.604; office (0.702), lobby at
+  // seed 1 (0.564), twin_corridors (0 false), the 0.1.0 office and lobby, and the 640x480 lobby
+  // (0.673 -> 0.676 of accepted loops, its 10 false loops as before) and twin_corridors (0
+  // false) are unchanged. Offline over the same outputs, at 1-3 rows and 0.5-1.5 m, that
+  // sequence had 13-19 such pairs and every other rejected sequence at most 1 (twin_corridors'
+  // and the office exit room's look-alikes 0). 0 = off.
+  int triangle_min_pairs = 3;
+  int triangle_rows = 2;
+  double triangle_agreement_m = 1.0;
+  double triangle_agreement_deg = 10.0;
   // Frames wider than this are scaled down to it (area averaging, slam/loop/detector_frames.h)
   // before anything reads them: the detector's thresholds were set at the seed's 320x240.
   // Measured on the renderer's default 640x480 (recall of accepted loops, precision in
@@ -198,6 +219,7 @@ struct AppearanceCandidate {
   bool corner_pose = false;     // the pose is the corner matcher's (corner_loop_pose.h)
   bool guided = false;          // the pose is from the geometry's guided pairs (LoopGeometryOptions::guided_radius_px)
   bool extension = false;       // past an end of its sequence (SequenceDetectorOptions::extend_pairs)
+  bool triangle = false;        // closed by a third pass (SequenceDetectorOptions::triangle_min_pairs)
 };
 
 struct SequenceDetectorResult {
@@ -268,6 +290,16 @@ void CheckCornerPoseNeighbours(std::vector<AppearanceCandidate*>& sequence, cons
 void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
                              const std::function<void(AppearanceCandidate&)>& verify, const SequenceDetectorOptions& options,
                              SequenceDetectorResult* result);
+
+// SequenceDetectorOptions::triangle_min_pairs: each candidate k < verified_pair.size() of a
+// sequence s that the geometry ran on (geometry_run), not accepted (accepted_sequence), not a
+// look-alike and with at least min_verified_pairs confirming pairs (evidence) gets `triangle`
+// set when it confirms and a third pass closes it against the loops accepted so far; a sequence
+// with at least triangle_min_pairs such pairs is accepted (accepted_sequence), its candidates
+// accepted as the geometry had them (verified_pair[k]).
+void AcceptTriangleConfirmed(const std::vector<bool>& verified_pair, const std::vector<SequenceEvidence>& evidence,
+                             const std::vector<bool>& geometry_run, const SequenceDetectorOptions& options,
+                             std::vector<bool>* accepted_sequence, SequenceDetectorResult* result);
 
 // Where a long run is: `stage` ("words" or "geometry"), items done and the total known so far
 // (the geometry's total grows as rounds and extensions add pairs). Called from worker threads,

@@ -90,6 +90,31 @@ class SequenceEvidenceTest(unittest.TestCase):
         everything = self.run_script("--all")
         self.assertIn("not significant", everything.stdout)
 
+    def test_a_sequence_accepted_by_a_third_pass(self):
+        # Sequence 1 (3 of 8, under the fraction) with two of its confirming pairs closed by a
+        # third pass and its verified pairs accepted (loop.appearance.triangle_min_pairs).
+        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
+            pairs = json.load(f)["candidates"]
+        ones = [c for c in pairs if c["sequence"] == 1]
+        for c in ones:
+            c["accepted"] = c["verified"]
+        ones[0]["triangle"] = ones[2]["triangle"] = True
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        result = self.run_script()
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        verdict = next(line for line in lines if line.startswith("  1 "))
+        self.assertIn("3/8  accepted: 2 pairs closed by a third pass (under min_verified_fraction 0.50)", verdict)
+        at = lines.index("     C.C..C.n_.")
+        self.assertEqual(lines[at + 1], "     A A  A")
+        self.assertEqual(lines[at + 2], "     T T")
+        # A mistyped flag is an input error naming it.
+        ones[0]["triangle"] = "yes"
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        bad = self.run_script()
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("triangle", bad.stderr)
+
     def test_missed_revisits_by_reason(self):
         result = self.run_script("--eval", os.path.join(self.out, "eval"))
         self.assertEqual(result.returncode, 0, result.stderr)
