@@ -290,11 +290,15 @@ def main():
             "loop_recall_at_100_precision": find(run_metrics, "loops.vote.recall_at_100_precision"),
             # ... and over the accepted loops only (ranked likewise), the closing issue's figure.
             "accepted_loop_recall_at_100_precision": find(run_metrics, "loops.all.recall_at_100_precision"),
+            # Accepted loops that are loops and whose pose is within eval's tolerances (1 m, 10 deg)
+            # over those with a pose: precision counts frames, this counts the constraints closed on.
+            "loop_precision_with_pose": find(run_metrics, "loops.vote.loop_pose.precision_with_pose"),
         })
         if find(run_metrics, "loops.sequence") is not None:
             headline.update({
                 "sequence_precision": find(run_metrics, "loops.sequence.precision"),
                 "sequence_recall": find(run_metrics, "loops.sequence.recall"),
+                "sequence_precision_with_pose": find(run_metrics, "loops.sequence.loop_pose.precision_with_pose"),
                 "appearance_loop_edges": find(run_info, "loops.appearance.loop_edges"),
             })
     headline.update({k: round(v, 3) for k, v in timings.items()})

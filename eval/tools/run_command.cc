@@ -122,6 +122,25 @@ void LoopsSection(std::ostringstream& md, const nlohmann::json& metrics) {
        << d["true_positives"].dump() << " | " << d["gt_query_frames"].dump() << " |\n";
   }
   md << "\n";
+  // Precision counts frames; a loop that is a loop can still carry a pose one texture period off.
+  bool pose_header = false;
+  for (const auto& [name, d] : metrics["loops"].items()) {
+    if (!d.contains("loop_pose") || d["loop_pose"].is_null()) continue;
+    const nlohmann::json& pose = d["loop_pose"];
+    if (!pose_header) {
+      md << "Loop poses (loops.json's match_from_query against the ground truth; within: at most "
+         << Number(gt["pose_max_error_m"], "%g") << " m and " << Number(gt["pose_max_error_deg"], "%g") << " deg off):\n\n";
+      md << "| detector | with a pose | median error | p90 error | max error | within | precision with pose | recall with pose |\n";
+      md << "|---|---|---|---|---|---|---|---|\n";
+      pose_header = true;
+    }
+    const nlohmann::json &t = pose["translation_error_m"], &r = pose["rotation_error_deg"];
+    md << "| " << name << " | " << pose["detections_with_pose"].dump() << " | " << Number(t["median"], "%.3f") << " m "
+       << Number(r["median"], "%.2f") << " deg | " << Number(t["p90"], "%.3f") << " m " << Number(r["p90"], "%.2f") << " deg | "
+       << Number(t["max"], "%.3f") << " m " << Number(r["max"], "%.2f") << " deg | " << pose["within_tolerance"].dump() << " | "
+       << Number(pose["precision_with_pose"], "%.4f") << " | " << Number(pose["recall_with_pose"], "%.4f") << " |\n";
+  }
+  if (pose_header) md << "\n";
   if (metrics.contains("loops_by_view_change")) {
     const nlohmann::json& by_view = metrics["loops_by_view_change"];
     md << "Query frames with a correct accepted loop, by the view change to their easiest ground-truth partner "

@@ -228,7 +228,11 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   const std::filesystem::path run = scratch_.path() / "run";
   std::filesystem::create_directories(run);
   std::filesystem::copy_file(dataset_ / "groundtruth.txt", run / "trajectory.txt");
-  WriteLoopsFile(run / "loops.json", {{30, 6, "vote", 1.0, true, true, 40}, {35, 23, "vote", 0.5, true, true, 12}});
+  // The first loop carries its exact ground-truth pose: report.md gets the loop-pose table.
+  std::vector<LoopCandidate> loops = {{30, 6, "vote", 1.0, true, true, 40}, {35, 23, "vote", 0.5, true, true, 12}};
+  const io::StampedTrajectory truth = io::ReadTumTrajectory(dataset_ / "groundtruth.txt");
+  loops[0].match_from_query = truth[6].world_from_cam.Inverse() * truth[30].world_from_cam;
+  WriteLoopsFile(run / "loops.json", loops);
   const std::filesystem::path out = scratch_.path() / "eval";
   const Result r = RunTool(EvalExe(), "run --dataset " + Quote(dataset_) + " --run " + Quote(run) + " --out " + Quote(out),
                        scratch_.path());
@@ -252,8 +256,9 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[0], "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg");
   const auto overlap_of = [](const std::string& row) { return std::stod(CsvFields(row).at(8)); };
-  EXPECT_EQ(CsvFields(rows[1]).size(), 11u) << rows[1];  // candidates without a pose: two empty fields
-  EXPECT_EQ(rows[1].substr(rows[1].size() - 2), ",,") << rows[1];
+  EXPECT_EQ(CsvFields(rows[1]).size(), 11u) << rows[1];
+  EXPECT_EQ(rows[1].substr(rows[1].size() - 14), ",0.0000,0.0000") << rows[1];  // the exact pose
+  EXPECT_EQ(rows[2].substr(rows[2].size() - 2), ",,") << rows[2];  // a candidate without a pose: two empty fields
   const std::string first_prefix = "30,6,vote,1,1,1,40,", second_prefix = "35,23,vote,0.5,1,1,12,";
   ASSERT_EQ(rows[1].rfind(first_prefix, 0), 0u) << rows[1];
   ASSERT_EQ(rows[2].rfind(second_prefix, 0), 0u) << rows[2];
@@ -310,6 +315,9 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
     EXPECT_NE(report.find(link), std::string::npos) << link;
     EXPECT_TRUE(std::filesystem::exists(out / link)) << link;
   }
+  EXPECT_NE(report.find("Loop poses"), std::string::npos) << report;
+  EXPECT_NE(report.find("| vote | 1 | 0.000 m 0.00 deg |"), std::string::npos) << report;
+  EXPECT_EQ(m["loops"]["vote"]["loop_pose"]["within_tolerance"].get<int>(), 1);
   EXPECT_EQ(io::ReadJsonFile(out / "run.json")["status"], "ok");
 
   const Result empty = RunTool(EvalExe(), "run --dataset " + Quote(dataset_) + " --run " + Quote(scratch_.path()) + " --out " + Quote(out),
