@@ -65,6 +65,13 @@ std::string Slurp(const fs::path& file) {
 
 int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
+// A pose from its 7 TUM values (tx ty tz qx qy qz qw), as loops.json and the diagnostics hold it.
+geometry::Rigid3d FromTumValues(const std::vector<double>& v) {
+  EXPECT_EQ(v.size(), 7u);
+  if (v.size() != 7) return {};
+  return geometry::Rigid3d(Eigen::Quaterniond(v[6], v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
 // Checks loops.json's loop poses (match_from_query, [tx ty tz qx qy qz qw]) against the dataset's
 // ground truth: every verified candidate has one, within max_error_m and max_error_deg of
 // inverse(world_from_match) * world_from_query, and no other candidate has one. Returns how many
@@ -77,10 +84,7 @@ int ExpectLoopPosesNearGroundTruth(const nlohmann::json& loops, const fs::path& 
     const bool verified = c.at("verified").get<bool>();
     EXPECT_EQ(c.contains("match_from_query"), verified) << c.dump();
     if (!verified || !c.contains("match_from_query")) continue;
-    const std::vector<double> v = c.at("match_from_query").get<std::vector<double>>();
-    EXPECT_EQ(v.size(), 7u) << c.dump();
-    if (v.size() != 7) continue;
-    const geometry::Rigid3d estimate(Eigen::Quaterniond(v[6], v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2]));
+    const geometry::Rigid3d estimate = FromTumValues(c.at("match_from_query").get<std::vector<double>>());
     const geometry::Rigid3d gt = truth.at(c.at("match_frame").get<size_t>()).world_from_cam.Inverse() *
                                  truth.at(c.at("query_frame").get<size_t>()).world_from_cam;
     const geometry::Rigid3d error = gt.Inverse() * estimate;
@@ -220,10 +224,8 @@ TEST_F(AppearanceCli, OutputsAreTheSameBytesAtOneAndTwoThreads) {
     const auto& diagnostic = parsed.at("candidates")[k];
     const auto& loop = parsed_loops.at("candidates").at(k);
     if (!diagnostic.at("verified").get<bool>()) continue;
-    const std::vector<double> q = diagnostic.at("query_from_match").get<std::vector<double>>();
-    const std::vector<double> m = loop.at("match_from_query").get<std::vector<double>>();
-    const geometry::Rigid3d query_from_match(Eigen::Quaterniond(q[6], q[3], q[4], q[5]), Eigen::Vector3d(q[0], q[1], q[2]));
-    const geometry::Rigid3d match_from_query(Eigen::Quaterniond(m[6], m[3], m[4], m[5]), Eigen::Vector3d(m[0], m[1], m[2]));
+    const geometry::Rigid3d query_from_match = FromTumValues(diagnostic.at("query_from_match").get<std::vector<double>>());
+    const geometry::Rigid3d match_from_query = FromTumValues(loop.at("match_from_query").get<std::vector<double>>());
     EXPECT_LT((query_from_match * match_from_query).translation.norm(), 1e-9) << loop.dump();
     EXPECT_LT(geometry::RotationAngleRad((query_from_match * match_from_query).rotation), 1e-9) << loop.dump();
   }
