@@ -644,13 +644,14 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     }
     if (!newly_significant) break;
   }
+  // What the geometry accepted, for the sequences a third pass may still accept
+  // (AcceptTriangleConfirmed, below).
+  std::vector<bool> verified_pair(result.candidates.size());
+  for (size_t k = 0; k < result.candidates.size(); ++k) verified_pair[k] = result.candidates[k].accepted;
   // Look-alikes are judged once the geometry is known: only a sequence with a verified pair
   // can claim the query frames (the strongest appearance match may be a shifted streak on a
   // repetitive texture that no geometry confirms).
   // Pairs tried: those the geometry ran on (verify_step skips the others; they carry no message).
-  // What the geometry accepted, for the sequences a third pass may still accept (below).
-  std::vector<bool> verified_pair(result.candidates.size());
-  for (size_t k = 0; k < result.candidates.size(); ++k) verified_pair[k] = result.candidates[k].accepted;
   for (AppearanceCandidate& c : result.candidates) {
     if (!confirmed(static_cast<size_t>(c.sequence))) c.accepted = false;
   }
