@@ -1,5 +1,6 @@
 #include "eval/loops/loops_file.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -20,10 +21,8 @@ geometry::Rigid3d MatchFromQueryFromJson(const nlohmann::json& value, const std:
   bool valid = value.is_array() && value.size() == 7;
   for (std::size_t k = 0; valid && k < 7; ++k) valid = value[k].is_number() && std::isfinite(value[k].get<double>());
   if (!valid) throw InputError(source, path, "expected 7 finite numbers [tx, ty, tz, qx, qy, qz, qw]");
-  const Eigen::Vector3d translation(value[0].get<double>(), value[1].get<double>(), value[2].get<double>());
-  const Eigen::Quaterniond rotation(value[6].get<double>(), value[3].get<double>(), value[4].get<double>(),
-                                    value[5].get<double>());  // Eigen's constructor takes w first
-  const double norm = rotation.norm();
+  const std::array<double, 7> values = value.get<std::array<double, 7>>();
+  const double norm = Eigen::Vector4d(values[3], values[4], values[5], values[6]).norm();
   if (!(std::abs(norm - 1) <= kLoopPoseQuaternionNormTolerance)) {
     char problem[160];
     std::snprintf(problem, sizeof(problem),
@@ -31,7 +30,7 @@ geometry::Rigid3d MatchFromQueryFromJson(const nlohmann::json& value, const std:
                   kLoopPoseQuaternionNormTolerance);
     throw InputError(source, path, problem);
   }
-  return geometry::Rigid3d(rotation, translation);  // normalises
+  return io::PoseFromTumValues(values);
 }
 
 }  // namespace

@@ -295,6 +295,11 @@ std::array<double, 7> TumPoseValues(const geometry::Rigid3d& pose) {
   return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
 }
 
+geometry::Rigid3d PoseFromTumValues(const std::array<double, 7>& v) {
+  // Eigen's quaternion constructor takes w first; Rigid3d normalises it.
+  return geometry::Rigid3d(Eigen::Quaterniond(v[6], v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
 StampedTrajectory ReadKittiTrajectory(const std::filesystem::path& poses_file,
                                       const std::filesystem::path& times_file) {
   const std::string text = ReadFileBytes(poses_file);  // the fields view into it

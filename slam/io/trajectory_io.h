@@ -30,6 +30,9 @@ StampedTrajectory ReadTumTrajectory(const std::filesystem::path& file);
 // A pose's 7 values in TUM order (tx ty tz qx qy qz qw): the layout of a TUM line without its
 // timestamp, used for single poses in JSON files too (loops.json's match_from_query).
 std::array<double, 7> TumPoseValues(const geometry::Rigid3d& pose);
+// Its inverse: the pose of 7 values in TUM order, the quaternion normalised (the caller checks
+// that the values are finite and the quaternion's norm is what it expects).
+geometry::Rigid3d PoseFromTumValues(const std::array<double, 7>& values);
 // Each line of `header_comment` becomes a '#' line above the column line. Atomic (temp + rename).
 void WriteTumTrajectory(const std::filesystem::path& file, const StampedTrajectory& trajectory,
                         const std::string& header_comment = "");

@@ -39,9 +39,11 @@ bool TriangleIndex::ClosesTriangle(int query_row, int match_row, const geometry:
         if (std::abs(z - query_row) <= options.min_apart_rows || std::abs(z - match_row) <= options.min_apart_rows) continue;
         const auto [first, last] = std::equal_range(from_b.begin(), from_b.end(), q_link,
                                                     [](const Link& x, const Link& y) { return x.other_row < y.other_row; });
+        if (first == last) continue;
+        const geometry::Rigid3d z_from_q = q_link.this_from_other.Inverse();
         for (auto b_link = first; b_link != last; ++b_link) {
           // b_from_q through z: b_from_z * z_from_q, against the pair's own.
-          const geometry::Rigid3d composed = b_link->this_from_other * q_link.this_from_other.Inverse();
+          const geometry::Rigid3d composed = b_link->this_from_other * z_from_q;
           const geometry::Rigid3d error = match_from_query.Inverse() * composed;
           if (error.translation.norm() <= options.agreement_m && geometry::RotationAngleRad(error.rotation) <= max_angle_rad) {
             return true;

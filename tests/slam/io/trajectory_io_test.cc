@@ -1,5 +1,6 @@
 #include "slam/io/trajectory_io.h"
 
+#include <cmath>
 #include <fstream>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -92,6 +93,23 @@ TEST(TumTrajectory, RoundTripsExactly) {
   }
   // Nothing but the file itself is left behind (the temporary was renamed).
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), std::filesystem::directory_iterator()), 1);
+}
+
+// A single pose's 7 TUM values (loops.json's match_from_query) and back; an unnormalised
+// quaternion is normalised, its order is x y z w.
+TEST(TumPoseValues, RoundTripAndOrder) {
+  const geometry::Rigid3d pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized())),
+                               Eigen::Vector3d(1.5, -0.25, 3));
+  const std::array<double, 7> values = TumPoseValues(pose);
+  EXPECT_EQ(values[0], 1.5);
+  EXPECT_EQ(values[6], pose.rotation.w());
+  EXPECT_EQ(values[3], pose.rotation.x());
+  const geometry::Rigid3d back = PoseFromTumValues(values);
+  EXPECT_LT((back.translation - pose.translation).norm(), 1e-15);
+  EXPECT_LT(geometry::RotationAngleRad(back.rotation.conjugate() * pose.rotation), 1e-12);
+  const geometry::Rigid3d scaled = PoseFromTumValues({0, 0, 0, 0, 0, 2 * std::sin(0.25), 2 * std::cos(0.25)});
+  EXPECT_NEAR(geometry::RotationAngleRad(scaled.rotation), 0.5, 1e-12);  // 0.5 rad about z
+  EXPECT_NEAR(scaled.rotation.norm(), 1.0, 1e-15);
 }
 
 TEST(TumTrajectory, SkipsCommentsAndBlankLines) {

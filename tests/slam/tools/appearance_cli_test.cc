@@ -66,10 +66,10 @@ std::string Slurp(const fs::path& file) {
 int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
 // A pose from its 7 TUM values (tx ty tz qx qy qz qw), as loops.json and the diagnostics hold it.
-geometry::Rigid3d FromTumValues(const std::vector<double>& v) {
-  EXPECT_EQ(v.size(), 7u);
-  if (v.size() != 7) return {};
-  return geometry::Rigid3d(Eigen::Quaterniond(v[6], v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2]));
+geometry::Rigid3d FromTumValues(const nlohmann::json& values) {
+  EXPECT_TRUE(values.is_array() && values.size() == 7) << values.dump();
+  if (!values.is_array() || values.size() != 7) return {};
+  return io::PoseFromTumValues(values.get<std::array<double, 7>>());
 }
 
 // Checks loops.json's loop poses (match_from_query, [tx ty tz qx qy qz qw]) against the dataset's
@@ -84,7 +84,7 @@ int ExpectLoopPosesNearGroundTruth(const nlohmann::json& loops, const fs::path& 
     const bool verified = c.at("verified").get<bool>();
     EXPECT_EQ(c.contains("match_from_query"), verified) << c.dump();
     if (!verified || !c.contains("match_from_query")) continue;
-    const geometry::Rigid3d estimate = FromTumValues(c.at("match_from_query").get<std::vector<double>>());
+    const geometry::Rigid3d estimate = FromTumValues(c.at("match_from_query"));
     const geometry::Rigid3d gt = truth.at(c.at("match_frame").get<size_t>()).world_from_cam.Inverse() *
                                  truth.at(c.at("query_frame").get<size_t>()).world_from_cam;
     const geometry::Rigid3d error = gt.Inverse() * estimate;
@@ -224,8 +224,8 @@ TEST_F(AppearanceCli, OutputsAreTheSameBytesAtOneAndTwoThreads) {
     const auto& diagnostic = parsed.at("candidates")[k];
     const auto& loop = parsed_loops.at("candidates").at(k);
     if (!diagnostic.at("verified").get<bool>()) continue;
-    const geometry::Rigid3d query_from_match = FromTumValues(diagnostic.at("query_from_match").get<std::vector<double>>());
-    const geometry::Rigid3d match_from_query = FromTumValues(loop.at("match_from_query").get<std::vector<double>>());
+    const geometry::Rigid3d query_from_match = FromTumValues(diagnostic.at("query_from_match"));
+    const geometry::Rigid3d match_from_query = FromTumValues(loop.at("match_from_query"));
     EXPECT_LT((query_from_match * match_from_query).translation.norm(), 1e-9) << loop.dump();
     EXPECT_LT(geometry::RotationAngleRad((query_from_match * match_from_query).rotation), 1e-9) << loop.dump();
   }
