@@ -21,7 +21,8 @@ appearance_candidates.json and config.json). A pair is drawn as
   _  not tried (verify_step)
 and, below, A for each pair that was accepted as a loop, T for each confirming pair that a third
 pass closed (loop.appearance.triangle_min_pairs: a sequence under the fraction is accepted when
-enough of its pairs are). --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
+enough of its pairs are), and J for each accepted pair un-accepted because its pose jumps from
+every accepted neighbour of its sequence (loop.appearance.pose_jump_rows). --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
 --out folder of `loopbench-eval loops`) adds why each missed ground-truth revisit frame was
 missed, split by the view change to its easiest partner. Bad input: one line naming the file,
 exit 2.
@@ -71,6 +72,8 @@ def load(folder):
             take(c, cand_path, place, key, "bool")
         # Written since the third-pass test (loop.appearance.triangle_min_pairs); absent in older outputs.
         c["triangle"] = Fields(c, place, cand_path).take("triangle", "bool", default=False)
+        # Written since the pose-jump test (loop.appearance.pose_jump_rows); absent in older outputs.
+        c["pose_jump"] = Fields(c, place, cand_path).take("pose_jump", "bool", default=False)
         take(c, cand_path, place, "message", "string")
         by_sequence[index].append(c)
     return sequences, by_sequence, min_pairs, min_fraction
@@ -114,6 +117,8 @@ def miss_reason(candidates):
     """Why a missed revisit frame's candidates (all of its sequences') gave no accepted loop."""
     if not candidates:
         return "no candidate"
+    if any(c["pose_jump"] for c in candidates):
+        return "verified, pose jumps from its neighbours'"
     if any(c["verified"] and not c["accepted"] for c in candidates):
         return "verified, sequence not accepted"
     significant = [c for c in candidates if c["significant"]]
@@ -161,6 +166,8 @@ def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything)
                 print("     " + " " * len(label) + "".join("A" if c["accepted"] else " " for c in part).rstrip())
             if any(c["triangle"] for c in part):
                 print("     " + " " * len(label) + "".join("T" if c["triangle"] else " " for c in part).rstrip())
+            if any(c["pose_jump"] for c in part):
+                print("     " + " " * len(label) + "".join("J" if c["pose_jump"] else " " for c in part).rstrip())
 
 
 def print_misses(queries, by_sequence):

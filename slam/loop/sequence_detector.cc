@@ -66,6 +66,8 @@ void SequenceDetectorOptions::Check() const {
   if (triangle_rows < 0) fail("triangle_rows", "expected an integer >= 0");
   if (!(triangle_agreement_m > 0)) fail("triangle_agreement_m", "expected a distance > 0");
   if (!(triangle_agreement_deg > 0)) fail("triangle_agreement_deg", "expected an angle > 0");
+  if (pose_jump_rows < 0) fail("pose_jump_rows", "expected an integer >= 0");
+  if (!(pose_jump_m > 0)) fail("pose_jump_m", "expected a distance > 0");
   if (corner_pose_neighbour_pairs < 1) fail("corner_pose_neighbour_pairs", "expected an integer >= 1");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(min_time_apart_s >= 0)) fail("min_time_apart_s", "expected a time >= 0");
@@ -107,6 +109,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("triangle_rows", &o.triangle_rows);
   fields.Read("triangle_agreement_m", &o.triangle_agreement_m);
   fields.Read("triangle_agreement_deg", &o.triangle_agreement_deg);
+  fields.Read("pose_jump_rows", &o.pose_jump_rows);
+  fields.Read("pose_jump_m", &o.pose_jump_m);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("min_time_apart_s", &o.min_time_apart_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
@@ -148,6 +152,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"triangle_rows", o.triangle_rows},
           {"triangle_agreement_m", o.triangle_agreement_m},
           {"triangle_agreement_deg", o.triangle_agreement_deg},
+          {"pose_jump_rows", o.pose_jump_rows},
+          {"pose_jump_m", o.pose_jump_m},
           {"near_revisit_s", o.near_revisit_s},
           {"min_time_apart_s", o.min_time_apart_s},
           {"near_min_displacement_m", o.near_min_displacement_m},
@@ -473,6 +479,43 @@ void AcceptTriangleConfirmed(const std::vector<bool>& verified_pair, const std::
   }
 }
 
+void RejectPoseJumps(const SequenceDetectorOptions& options, SequenceDetectorResult* result_ptr) {
+  if (options.pose_jump_rows == 0) return;
+  SequenceDetectorResult& result = *result_ptr;
+  std::map<int, int> row_of;  // dataset frame -> matrix row
+  for (size_t r = 0; r < result.frames.size(); ++r) row_of[result.frames[r]] = static_cast<int>(r);
+  std::vector<size_t> accepted;
+  for (size_t k = 0; k < result.candidates.size(); ++k) {
+    if (result.candidates[k].accepted) accepted.push_back(k);
+  }
+  // Every verdict reads the accepted set as it was before this test, so the order of the
+  // candidates does not matter.
+  std::vector<size_t> jumps;
+  for (const size_t k : accepted) {
+    const AppearanceCandidate& c = result.candidates[k];
+    const int q = row_of.at(c.query_frame), b = row_of.at(c.match_frame);
+    bool has_neighbour = false, agrees = false;
+    for (const size_t j : accepted) {
+      const AppearanceCandidate& other = result.candidates[j];
+      if (j == k || other.sequence != c.sequence) continue;
+      const int dq = std::abs(row_of.at(other.query_frame) - q), db = std::abs(row_of.at(other.match_frame) - b);
+      if (dq > options.pose_jump_rows || db > options.pose_jump_rows || dq + db == 0) continue;
+      has_neighbour = true;
+      const double apart_m =
+          (c.query_from_match.Inverse().translation - other.query_from_match.Inverse().translation).norm();
+      if (apart_m <= options.pose_jump_m * (dq + db)) {
+        agrees = true;
+        break;
+      }
+    }
+    if (has_neighbour && !agrees) jumps.push_back(k);
+  }
+  for (const size_t k : jumps) {
+    result.candidates[k].accepted = false;
+    result.candidates[k].pose_jump = true;
+  }
+}
+
 SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const Vocabulary& vocabulary,
                                              const SequenceDetectorOptions& options, std::vector<int> frames,
                                              const AppearanceProgress& progress) {
@@ -674,6 +717,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   }
   AcceptTriangleConfirmed(verified_pair, evidence, geometry_run, options, &accepted_sequence, &result);
   arena.execute([&] { ExtendAcceptedSequences(accepted_sequence, verify, options, &result); });
+  RejectPoseJumps(options, &result);
   return result;
 }
 
@@ -702,6 +746,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"guided", c.guided},
                           {"extension", c.extension},
                           {"triangle", c.triangle},
+                          {"pose_jump", c.pose_jump},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

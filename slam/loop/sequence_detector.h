@@ -173,6 +173,25 @@ struct SequenceDetectorOptions {
   int triangle_rows = 2;
   double triangle_agreement_m = 1.0;
   double triangle_agreement_deg = 10.0;
+  // Last, an accepted pair whose pose agrees with none of the other accepted pairs of its sequence
+  // within pose_jump_rows matrix rows (in both images) is not accepted (`pose_jump`): agreeing is
+  // putting the query camera, in the match camera's frame, within pose_jump_m per row apart (the
+  // rows summed over both images) of where the other's pose puts it. A pair with no such
+  // neighbour keeps its verdict. Why: along a loop both traversals move on smoothly, so the loop
+  // pose changes by decimetres from row to row, while a pair with few inliers can align a
+  // repeated pattern metres off inside a true sequence: the office's only false loops, frames 610
+  // and 625 against 420 and 425 (15 and 10 inliers, poses 1.4 and 1.5 m off, between neighbours
+  // with 46-81 inliers and errors of 0.1-0.2 m). The rotation is not compared: where the two
+  // traversals turn at different moments it changes by more than 10 deg per row, and with
+  // neighbour_agreement_deg as a bound the office's recall was 0.798 instead of 0.818. Measured
+  // at 320x240 (recall at precision 1.0): office 0.702 -> 0.818 (2 false loops -> 0), lobby
+  // 0.604 -> 0.595 and at seed 1 0.564 -> 0.558, the 0.1.0 office 0.818 -> 0.810 and lobby
+  // 0.617 -> 0.611, twin_corridors 0 false at 320x240 and 640x480; the 640x480 lobby's false
+  // loops 10 -> 7. Of the 16 pairs rejected in the office and the two lobbies, 14 had poses 0.4-2.4 m
+  // off. A whole sequence one period off (the 640x480 lobby's pillars) agrees with itself and is
+  // not caught. 0 = off.
+  int pose_jump_rows = 2;
+  double pose_jump_m = 0.5;
   // Frames wider than this are scaled down to it (area averaging, slam/loop/detector_frames.h)
   // before anything reads them: the detector's thresholds were set at the seed's 320x240.
   // Measured on the renderer's default 640x480 (recall of accepted loops, precision in
@@ -220,6 +239,7 @@ struct AppearanceCandidate {
   bool guided = false;          // the pose is from the geometry's guided pairs (LoopGeometryOptions::guided_radius_px)
   bool extension = false;       // past an end of its sequence (SequenceDetectorOptions::extend_pairs)
   bool triangle = false;        // closed by a third pass (SequenceDetectorOptions::triangle_min_pairs)
+  bool pose_jump = false;       // not accepted: its pose jumps from its neighbours' (SequenceDetectorOptions::pose_jump_rows)
 };
 
 struct SequenceDetectorResult {
@@ -300,6 +320,11 @@ void ExtendAcceptedSequences(const std::vector<bool>& accepted_sequence,
 void AcceptTriangleConfirmed(const std::vector<bool>& verified_pair, const std::vector<SequenceEvidence>& evidence,
                              const std::vector<bool>& geometry_run, const SequenceDetectorOptions& options,
                              std::vector<bool>* accepted_sequence, SequenceDetectorResult* result);
+
+// SequenceDetectorOptions::pose_jump_rows: un-accepts (and flags `pose_jump`) each accepted
+// candidate that has accepted neighbours in its sequence (within pose_jump_rows rows of
+// result.frames in both images) and agrees with none of them.
+void RejectPoseJumps(const SequenceDetectorOptions& options, SequenceDetectorResult* result);
 
 // Where a long run is: `stage` ("words" or "geometry"), items done and the total known so far
 // (the geometry's total grows as rounds and extensions add pairs). Called from worker threads,

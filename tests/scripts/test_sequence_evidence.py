@@ -115,6 +115,29 @@ class SequenceEvidenceTest(unittest.TestCase):
         self.assertEqual(bad.returncode, 2)
         self.assertIn("triangle", bad.stderr)
 
+    def test_a_pose_jump(self):
+        # Sequence 0's fourth pair (frame 115) verified but un-accepted: its pose jumps from its
+        # neighbours' (loop.appearance.pose_jump_rows). It is drawn J and is the missed frame's reason.
+        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
+            pairs = json.load(f)["candidates"]
+        pairs[3]["accepted"] = False
+        pairs[3]["pose_jump"] = True
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        with open(os.path.join(self.out, "eval", "gt_queries.csv"), "a", newline="") as f:
+            csv.writer(f).writerow([115, 0, 0.5, 1, 1, 0, 0, 1.0, 10.0, "near"])
+        result = self.run_script("--eval", os.path.join(self.out, "eval"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        at = lines.index("     CC.CC")
+        self.assertEqual(lines[at + 1], "     AA  A")
+        self.assertEqual(lines[at + 2], "        J")
+        self.assertIn("verified, pose jumps from its neighbours'", result.stdout.split("missed ones")[1])
+        pairs[3]["pose_jump"] = 1
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        bad = self.run_script()
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("pose_jump", bad.stderr)
+
     def test_missed_revisits_by_reason(self):
         result = self.run_script("--eval", os.path.join(self.out, "eval"))
         self.assertEqual(result.returncode, 0, result.stderr)
