@@ -4,6 +4,7 @@
 // from the prediction of eq. (7).
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -68,8 +69,15 @@ struct CornerMatchResult {
   // Correspondences added by growth and removed by the fundamental-matrix filter.
   int grown = 0;
   int fundamental_rejected = 0;
+  // Which of the independent searches (CornerMatcherOptions::hypotheses) this result is, from 0;
+  // the counts above are its own, the timings are those of all searches.
+  int hypothesis = 0;
   CornerMatchTimings timings;
 };
+
+// The seed of search `hypothesis` (CornerMatcherOptions::hypotheses): the seed itself for the
+// first, so one search is the matcher with that seed; a hash of both for the others.
+std::uint64_t HypothesisSeed(std::uint64_t seed, int hypothesis);
 
 class CornerMatcher {
  public:

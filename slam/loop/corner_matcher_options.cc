@@ -70,6 +70,7 @@ void CornerMatcherOptions::Check() const {
     fail("circle_agreement_fraction", "a fraction in [0, 1]");
   }
   if (min_matches < 0) fail("min_matches", "a count >= 0");
+  if (hypotheses < 1 || hypotheses > 16) fail("hypotheses", "a count in [1, 16]");
   if (max_trials < 0) fail("max_trials", "a count >= 0");
   if (max_descriptor_pairs < 0) fail("max_descriptor_pairs", "a count >= 0");
   if (single_circle_extra_descriptor_pairs < 0) fail("single_circle_extra_descriptor_pairs", "a count >= 0");
@@ -129,6 +130,7 @@ CornerMatcherOptions ReadCornerMatcherOptions(const nlohmann::json& object, cons
   fields.Read("klt_max_forward_backward_px", &options.klt_max_forward_backward_px);
   fields.Read("klt_min_ncc", &options.klt_min_ncc);
   fields.Read("min_matches", &options.min_matches);
+  fields.Read("hypotheses", &options.hypotheses);
   fields.Read("seed", &options.seed);
   fields.Finish();
   io::CheckOptionsFrom(options, source);
@@ -174,6 +176,7 @@ nlohmann::json ToJson(const CornerMatcherOptions& options) {
           {"klt_max_forward_backward_px", options.klt_max_forward_backward_px},
           {"klt_min_ncc", options.klt_min_ncc},
           {"min_matches", options.min_matches},
+          {"hypotheses", options.hypotheses},
           {"seed", options.seed}};
 }
 

@@ -150,6 +150,18 @@ struct CornerMatcherOptions {
   // a handful of tracks from one circle pair is where most wrong matches were (0 = keep all).
   int min_matches = 12;
 
+  // Independent searches (steps 2-6, growth and the fundamental-matrix filter, each with its own
+  // draws; the corners and NCC candidates are shared): the one with the most final correspondences
+  // is kept. A search whose circle pairs all sit one period off on repeated texture (brick walls,
+  // book spines, floor tiles) grows a consistent set that no later test rejects; the true
+  // alignment, where a search finds it, matches the rest of the scene too and grows larger.
+  // Measured with table1.py at 320x240 (matcher seeds 0-4 on its 20 pairs, 0-2 on its 60):
+  // 3 searches give 692-726 correct matches at 2 px on the 20 pairs against 593-679 with one,
+  // 97.6-99.0 % of all against 98.1-99.0 %, more than SIFT's on 11-13 pairs against 10-13, at
+  // 0.43x SIFT's time against 0.19x (match-bench); 2 searches on the 60 pairs 2696-2979 correct
+  // against 2197-2891, 87.8-94.6 % against 85.1-98.6 %: on a brick wall an alias one period off
+  // often grows as large as the truth. Hence the default of 1, the paper's single search.
+  int hypotheses = 1;
   // Seed of the triple draws (counter-based hashing of (seed, trial, draw)).
   std::uint64_t seed = 0;
 

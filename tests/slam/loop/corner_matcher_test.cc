@@ -124,6 +124,55 @@ TEST(CornerMatcher, ALoneCirclePairGetsTheExtraDescriptorBudget) {
   EXPECT_THROW(ReadCornerMatcherOptions({{"single_circle_extra_descriptor_pairs", -1}}, "x"), InputError);
 }
 
+// hypotheses = H runs the searches of seeds HypothesisSeed(seed, 0..H-1) and keeps the one with the
+// most final correspondences (the first of equals). On a budget of 25 trials the single searches
+// differ, and some fail.
+TEST(CornerMatcher, KeepsTheLargestOfIndependentSearches) {
+  const cv::Mat a = testing::TexturedImage(320, 240, 7);
+  const cv::Mat b = testing::Warp(a, testing::ViewChange(320, 240, 15, 1.2, 0.0005));
+  CornerMatcherOptions options;
+  options.max_trials = 25;
+  options.seed = 3;
+  constexpr int kSearches = 6;
+  std::vector<CornerMatchResult> single;
+  size_t largest = 0;
+  int largest_at = 0, failures = 0;
+  for (int h = 0; h < kSearches; ++h) {
+    CornerMatcherOptions one = options;
+    one.seed = HypothesisSeed(options.seed, h);
+    single.push_back(CornerMatcher(one).Match(a, b));
+    failures += !single.back().success;
+    if (single.back().matches.size() > largest) {
+      largest = single.back().matches.size();
+      largest_at = h;
+    }
+  }
+  EXPECT_EQ(HypothesisSeed(options.seed, 0), options.seed);
+  ASSERT_GT(largest, 0u);
+  // The fixture's point: some searches fail and the largest is not the first (measured: searches
+  // 0 and 4 succeed, with 239 and 292 correspondences).
+  ASSERT_GT(failures, 0) << "every single search succeeded: the budget no longer makes them differ";
+  ASSERT_NE(largest_at, 0) << "the first search is the largest: the test would not see the choice";
+  options.hypotheses = kSearches;
+  const CornerMatchResult kept = CornerMatcher(options).Match(a, b);
+  EXPECT_TRUE(kept.success);
+  EXPECT_EQ(kept.hypothesis, largest_at);
+  ASSERT_EQ(kept.matches.size(), largest);
+  for (size_t i = 0; i < largest; ++i) {
+    EXPECT_EQ(kept.matches[i].a, single[static_cast<size_t>(largest_at)].matches[i].a);
+    EXPECT_EQ(kept.matches[i].b, single[static_cast<size_t>(largest_at)].matches[i].b);
+  }
+  EXPECT_EQ(kept.trials, single[static_cast<size_t>(largest_at)].trials);
+  // One search is the single matcher, bit for bit.
+  options.hypotheses = 1;
+  const CornerMatchResult first = CornerMatcher(options).Match(a, b);
+  EXPECT_EQ(first.hypothesis, 0);
+  EXPECT_EQ(first.matches.size(), single[0].matches.size());
+  EXPECT_EQ(first.success, single[0].success);
+  EXPECT_THROW(ReadCornerMatcherOptions({{"hypotheses", 0}}, "x"), InputError);
+  EXPECT_EQ(ReadCornerMatcherOptions({{"hypotheses", 3}}, "x").hypotheses, 3);
+}
+
 TEST(CornerMatcher, NeverFailsOnDegenerateImages) {
   const CornerMatcher matcher{CornerMatcherOptions{}};
   const cv::Mat flat(240, 320, CV_8UC1, cv::Scalar(128));
