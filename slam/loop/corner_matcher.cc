@@ -4,15 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
 
 #include "slam/io/error.h"
-#include "slam/loop/affine_warp.h"
 #include "slam/loop/circle_corroboration.h"
 #include "slam/loop/circle_descriptor.h"
+#include "slam/loop/corner_tracking.h"
 #include "slam/loop/fast_atan2.h"
+#include "slam/loop/local_image_map.h"
 #include "slam/loop/triple_prefilter.h"
 
 namespace loopbench::loop {
@@ -61,370 +60,6 @@ double MeanRotationRad(const Circle& a, const Circle& b, const cv::Point2d (&pa)
   return std::atan2(sum_sin, sum_cos);
 }
 
-double WindowNcc(const cv::Mat& a, const cv::Mat& b) {
-  const cv::Scalar mean_a = cv::mean(a), mean_b = cv::mean(b);
-  double ab = 0, aa = 0, bb = 0;
-  for (int y = 0; y < a.rows; ++y) {
-    for (int x = 0; x < a.cols; ++x) {
-      const double da = a.at<float>(y, x) - mean_a[0], db = b.at<float>(y, x) - mean_b[0];
-      ab += da * db;
-      aa += da * da;
-      bb += db * db;
-    }
-  }
-  return aa > 1e-9 && bb > 1e-9 ? ab / std::sqrt(aa * bb) : -1.0;
-}
-
-struct Track {
-  int corner = -1;
-  cv::Point2f b;
-};
-
-// The local map of image 1 onto image 2 that KLT starts from: q_b = a (q_a - centre_a) + centre_b.
-struct LocalMap {
-  cv::Point2d centre_a, centre_b;
-  double a00 = 1, a01 = 0, a10 = 0, a11 = 1;
-  bool similarity = true;
-  double scale = 1;        // similarity: its scale
-  double max_stretch = 1;  // the largest singular value of the linear part (= scale for a similarity)
-  cv::Point2d Linear(const cv::Point2d& d) const { return {a00 * d.x + a01 * d.y, a10 * d.x + a11 * d.y}; }
-};
-
-// Eq. (7), optionally rotated: the similarity that takes circle a onto circle b.
-LocalMap SimilarityMap(const Circle& circle_a, const Circle& circle_b, double rotation_rad) {
-  LocalMap map;
-  map.centre_a = circle_a.centre_px;
-  map.centre_b = circle_b.centre_px;
-  map.scale = circle_b.radius_px / circle_a.radius_px;
-  map.max_stretch = map.scale;
-  const double c = map.scale * std::cos(rotation_rad), s = map.scale * std::sin(rotation_rad);
-  map.a00 = c;
-  map.a01 = -s;
-  map.a10 = s;
-  map.a11 = c;
-  return map;
-}
-
-// The affine map with linear part `linear` (row-major 2x2) taking `centre_a` to `centre_b`, if it
-// is a plausible view change: no reflection, both singular values within [1 / max_scale,
-// max_scale] and their ratio (the foreshortening) at most max_anisotropy.
-std::optional<LocalMap> AffineMap(const cv::Point2d& centre_a, const cv::Point2d& centre_b, const double (&linear)[4],
-                                  double max_scale, double max_anisotropy) {
-  const double det = linear[0] * linear[3] - linear[1] * linear[2];
-  if (!(det > 0)) return std::nullopt;
-  // Singular values of a 2x2 matrix from its Frobenius norm and determinant.
-  const double frobenius_sq = linear[0] * linear[0] + linear[1] * linear[1] + linear[2] * linear[2] + linear[3] * linear[3];
-  const double root = std::sqrt(std::max(0.0, frobenius_sq * frobenius_sq - 4 * det * det));
-  const double sigma_max = std::sqrt(0.5 * (frobenius_sq + root));
-  const double sigma_min = det / sigma_max;
-  if (!(sigma_max <= max_scale && sigma_min >= 1 / max_scale && sigma_max <= max_anisotropy * sigma_min)) {
-    return std::nullopt;
-  }
-  LocalMap map;
-  map.centre_a = centre_a;
-  map.centre_b = centre_b;
-  map.a00 = linear[0];
-  map.a01 = linear[1];
-  map.a10 = linear[2];
-  map.a11 = linear[3];
-  map.similarity = false;
-  map.max_stretch = sigma_max;
-  return map;
-}
-
-// The affine map through three correspondences exactly (the triple of a circle pair).
-std::optional<LocalMap> TripleAffineMap(const cv::Point2d (&pa)[3], const cv::Point2d (&pb)[3], const cv::Point2d& centre_a,
-                                        double max_scale, double max_anisotropy) {
-  const cv::Point2d u1 = pa[1] - pa[0], u2 = pa[2] - pa[0], v1 = pb[1] - pb[0], v2 = pb[2] - pb[0];
-  const double det = u1.x * u2.y - u2.x * u1.y;
-  if (!(std::abs(det) > 1e-9)) return std::nullopt;
-  // linear = [v1 v2] [u1 u2]^-1.
-  const double inv[4] = {u2.y / det, -u2.x / det, -u1.y / det, u1.x / det};
-  const double linear[4] = {v1.x * inv[0] + v2.x * inv[2], v1.x * inv[1] + v2.x * inv[3],
-                            v1.y * inv[0] + v2.y * inv[2], v1.y * inv[1] + v2.y * inv[3]};
-  const cv::Point2d d = centre_a - pa[0];
-  const cv::Point2d centre_b(pb[0].x + linear[0] * d.x + linear[1] * d.y, pb[0].y + linear[2] * d.x + linear[3] * d.y);
-  return AffineMap(centre_a, centre_b, linear, max_scale, max_anisotropy);
-}
-
-// Seed 000 §III step 5: the patch of image 1 around the centre of `map`, and image 2 resampled
-// by `map` (eq. (7)'s similarity: centre offset scaled by s2/s1, here optionally rotated too; or
-// an affine map, which also follows the foreshortening of a large view change). Corners of
-// image 1 are then tracked by KLT from their own position in the resampled patch, i.e. from the
-// prediction of the map, and mapped back to image 2.
-std::vector<Track> TrackInsideCircle(const cv::Mat& grey_a, const cv::Mat& grey_b, const LocalMap& map,
-                                     double region_radius_px, const std::vector<int>& corners,
-                                     const std::vector<cv::Point2f>& corners_a, const CornerMatcherOptions& options) {
-  std::vector<Track> tracks;
-  if (corners.empty()) return tracks;
-  const int margin = options.klt_window_px / 2 + 2;
-  const int half = static_cast<int>(std::ceil(region_radius_px)) + margin;
-  const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(map.centre_a.x)) - half,
-                                static_cast<int>(std::lround(map.centre_a.y)) - half, 2 * half + 1,
-                                2 * half + 1) &
-                       cv::Rect(0, 0, grey_a.cols, grey_a.rows);
-  if (roi.width < options.klt_window_px || roi.height < options.klt_window_px) return tracks;
-  const cv::Mat patch_a = grey_a(roi).clone();
-  const cv::Point2d offset(roi.x, roi.y);
-
-  // Patch pixel p -> image 2: A (p + offset - centre_a) + centre_b.
-  const cv::Point2d t = map.centre_b + map.Linear(offset - map.centre_a);
-  const cv::Matx23d patch_to_b(map.a00, map.a01, t.x, map.a10, map.a11, t.y);
-  // cv::warpAffine's bytes (INTER_LINEAR, zero border) without its setup cost (affine_warp.h).
-  cv::Mat patch_b;
-  WarpAffineLinearZero(grey_b, patch_to_b, roi.size(), &patch_b);
-
-  std::vector<cv::Point2f> start, forward;
-  for (const int corner : corners) start.push_back(corners_a[static_cast<size_t>(corner)] - cv::Point2f(offset));
-  forward = start;
-  const cv::Size window(options.klt_window_px, options.klt_window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options.klt_max_iterations,
-                                  options.klt_epsilon_px);
-  std::vector<uchar> status_forward, status_backward;
-  std::vector<float> error;
-  // Both patches' pyramids once, for the forward and the backward pass (each pass would otherwise
-  // build both again: on patches this small the pyramids cost more than the tracking). Patch b's
-  // without the Scharr derivatives: only the backward pass tracks from it, and when it runs it
-  // computes the same derivatives itself (calcOpticalFlowPyrLK does for a pyramid without them),
-  // so a circle whose tracks all fail forward never pays for them.
-  std::vector<cv::Mat> pyramid_a, pyramid_b;
-  const int levels = std::min(
-      cv::buildOpticalFlowPyramid(patch_a, pyramid_a, window, options.klt_pyramid_levels),
-      cv::buildOpticalFlowPyramid(patch_b, pyramid_b, window, options.klt_pyramid_levels, /*withDerivatives=*/false));
-  cv::calcOpticalFlowPyrLK(pyramid_a, pyramid_b, start, forward, status_forward, error, window, levels, criteria,
-                           cv::OPTFLOW_USE_INITIAL_FLOW);
-
-  // The tests on the forward track alone come first: only its survivors (about half) are tracked
-  // back. KLT tracks every point on its own, so leaving points out changes no other's track.
-  const int ncc_half = options.ncc_window_px / 2;
-  const double border_b = ncc_half * std::max(1.0, map.max_stretch) + 1;
-  std::vector<size_t> survivors;
-  std::vector<cv::Point2f> survivor_forward;
-  std::vector<cv::Point2d> survivor_in_b;  // the forward track in image b's pixels
-  for (size_t k = 0; k < start.size(); ++k) {
-    if (!status_forward[k]) continue;
-    const cv::Point2f p = forward[k];
-    // The shift in image 2's pixels.
-    const double shift_px =
-        map.similarity ? map.scale * cv::norm(p - start[k]) : cv::norm(map.Linear(ToD(p - start[k])));
-    if (shift_px > options.klt_max_shift_px) continue;
-    if (p.x < margin || p.y < margin || p.x > roi.width - 1 - margin || p.y > roi.height - 1 - margin) continue;
-    const cv::Point2d in_b = t + map.Linear(ToD(p));
-    if (in_b.x < border_b || in_b.y < border_b || in_b.x > grey_b.cols - 1 - border_b ||
-        in_b.y > grey_b.rows - 1 - border_b) {
-      continue;
-    }
-    survivors.push_back(k);
-    survivor_forward.push_back(p);
-    survivor_in_b.push_back(in_b);
-  }
-  if (survivors.empty()) return tracks;
-  std::vector<cv::Point2f> backward = survivor_forward;
-  cv::calcOpticalFlowPyrLK(pyramid_b, pyramid_a, survivor_forward, backward, status_backward, error, window, levels,
-                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-
-  const cv::Size ncc_size(options.ncc_window_px, options.ncc_window_px);
-  for (size_t i = 0; i < survivors.size(); ++i) {
-    const size_t k = survivors[i];
-    if (!status_backward[i]) continue;
-    if (cv::norm(backward[i] - start[k]) > options.klt_max_forward_backward_px) continue;
-    const cv::Point2f p = survivor_forward[i];
-    const cv::Point2d& in_b = survivor_in_b[i];
-    cv::Mat window_a, window_b;
-    cv::getRectSubPix(patch_a, ncc_size, start[k], window_a, CV_32F);
-    cv::getRectSubPix(patch_b, ncc_size, p, window_b, CV_32F);
-    if (WindowNcc(window_a, window_b) < options.klt_min_ncc) continue;
-    tracks.push_back({corners[k], cv::Point2f(static_cast<float>(in_b.x), static_cast<float>(in_b.y))});
-  }
-  return tracks;
-}
-
-// Least-squares similarity b = s R a + t of point pairs (2-D Umeyama without reflection) and its
-// RMS residual; false when the points are degenerate.
-struct Similarity {
-  double scale = 1, rotation_rad = 0;
-  cv::Point2d t;
-  cv::Point2d Apply(const cv::Point2d& p) const {
-    const double c = scale * std::cos(rotation_rad), s = scale * std::sin(rotation_rad);
-    return {c * p.x - s * p.y + t.x, s * p.x + c * p.y + t.y};
-  }
-};
-cv::Point2d Mean(const std::vector<cv::Point2d>& points) {
-  cv::Point2d mean(0, 0);
-  for (const cv::Point2d& p : points) mean += p;
-  return mean * (1.0 / static_cast<double>(points.size()));
-}
-
-bool FitSimilarity(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b, Similarity* out,
-                   double* rms_px) {
-  const size_t n = a.size();
-  const cv::Point2d mean_a = Mean(a), mean_b = Mean(b);
-  double sxx = 0, sxy = 0, var_a = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const cv::Point2d da = a[k] - mean_a, db = b[k] - mean_b;
-    sxx += da.x * db.x + da.y * db.y;
-    sxy += da.x * db.y - da.y * db.x;
-    var_a += da.dot(da);
-  }
-  if (var_a < 1e-6) return false;
-  out->rotation_rad = std::atan2(sxy, sxx);
-  out->scale = std::hypot(sxx, sxy) / var_a;
-  out->t = {0, 0};
-  out->t = mean_b - out->Apply(mean_a);
-  double sum_sq = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const cv::Point2d r = out->Apply(a[k]) - b[k];
-    sum_sq += r.dot(r);
-  }
-  *rms_px = std::sqrt(sum_sq / n);
-  return true;
-}
-
-// Least-squares affine map of point pairs, b = A (a - mean_a) + mean_b, evaluated at `centre_a`
-// (AffineMap's plausibility bounds), and its RMS residual; nullopt when the points are degenerate
-// or the map is implausible.
-std::optional<LocalMap> FitAffine(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
-                                  const cv::Point2d& centre_a, double max_scale, double max_anisotropy, double* rms_px) {
-  const size_t n = a.size();
-  const cv::Point2d mean_a = Mean(a), mean_b = Mean(b);
-  double saa[3] = {0, 0, 0};       // xx, xy, yy of a
-  double sba[4] = {0, 0, 0, 0};    // bx ax, bx ay, by ax, by ay
-  for (size_t k = 0; k < n; ++k) {
-    const cv::Point2d da = a[k] - mean_a, db = b[k] - mean_b;
-    saa[0] += da.x * da.x;
-    saa[1] += da.x * da.y;
-    saa[2] += da.y * da.y;
-    sba[0] += db.x * da.x;
-    sba[1] += db.x * da.y;
-    sba[2] += db.y * da.x;
-    sba[3] += db.y * da.y;
-  }
-  const double det = saa[0] * saa[2] - saa[1] * saa[1];
-  // Collinear points (or nearly so, relative to their spread) leave the affine map undetermined.
-  if (!(det > 1e-6 * (saa[0] + saa[2]) * (saa[0] + saa[2]))) return std::nullopt;
-  const double inv[4] = {saa[2] / det, -saa[1] / det, -saa[1] / det, saa[0] / det};
-  const double linear[4] = {sba[0] * inv[0] + sba[1] * inv[2], sba[0] * inv[1] + sba[1] * inv[3],
-                            sba[2] * inv[0] + sba[3] * inv[2], sba[2] * inv[1] + sba[3] * inv[3]};
-  const cv::Point2d d = centre_a - mean_a;
-  const cv::Point2d centre_b(mean_b.x + linear[0] * d.x + linear[1] * d.y, mean_b.y + linear[2] * d.x + linear[3] * d.y);
-  std::optional<LocalMap> map = AffineMap(centre_a, centre_b, linear, max_scale, max_anisotropy);
-  if (!map) return std::nullopt;
-  double sum_sq = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const cv::Point2d r = map->centre_b + map->Linear(a[k] - centre_a) - b[k];
-    sum_sq += r.dot(r);
-  }
-  *rms_px = std::sqrt(sum_sq / n);
-  return map;
-}
-
-// Growth: step 5 carried on over the whole image. Unmatched corners of image 1 are binned into
-// cells; each cell takes the similarity of its nearest matches (from the start of the round, so
-// the order of cells does not matter) and tracks its corners by KLT from that prediction.
-void Grow(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptions& options,
-          std::vector<char>* matched_a, CornerMatchResult* result) {
-  constexpr size_t kNearest = 8;
-  // An affine fit needs a fourth match for its residual to check anything.
-  constexpr size_t kMinAffineMatches = 4;
-  const int cell = options.grow_cell_px;
-  const int cols = (grey_a.cols + cell - 1) / cell, rows = (grey_a.rows + cell - 1) / cell;
-  const double radius_sq = options.grow_radius_px * options.grow_radius_px;
-  size_t first_new = 0;  // matches from here on were added by the previous round
-  for (int round = 0; round < options.grow_rounds; ++round) {
-    std::vector<std::vector<int>> bins(static_cast<size_t>(cols * rows));
-    for (size_t corner = 0; corner < result->corners_a.size(); ++corner) {
-      if ((*matched_a)[corner]) continue;
-      const cv::Point2f& p = result->corners_a[corner];
-      const int cx = std::clamp(static_cast<int>(p.x) / cell, 0, cols - 1);
-      const int cy = std::clamp(static_cast<int>(p.y) / cell, 0, rows - 1);
-      bins[static_cast<size_t>(cy * cols + cx)].push_back(static_cast<int>(corner));
-    }
-    const std::vector<PointMatch> snapshot = result->matches;
-    std::vector<std::pair<double, size_t>> near;
-    std::vector<cv::Point2d> from, to;
-    int added = 0;
-    for (int cy = 0; cy < rows; ++cy) {
-      for (int cx = 0; cx < cols; ++cx) {
-        const std::vector<int>& bin = bins[static_cast<size_t>(cy * cols + cx)];
-        if (bin.empty()) continue;
-        const cv::Point2d centre((cx + 0.5) * cell, (cy + 0.5) * cell);
-        // After the first round a cell whose neighbourhood gained no match would fit the same
-        // similarity and track the same corners to the same failure: skip it (exact, and most of
-        // the cells of later rounds).
-        if (round > 0) {
-          bool changed = false;
-          for (size_t m = first_new; m < snapshot.size() && !changed; ++m) {
-            const cv::Point2d d = ToD(snapshot[m].a) - centre;
-            changed = d.dot(d) <= radius_sq;
-          }
-          if (!changed) continue;
-        }
-        near.clear();
-        for (size_t m = 0; m < snapshot.size(); ++m) {
-          const cv::Point2d d = ToD(snapshot[m].a) - centre;
-          const double d2 = d.dot(d);
-          if (d2 <= radius_sq) near.emplace_back(d2, m);
-        }
-        if (near.size() < 3) continue;
-        const size_t n = std::min(near.size(), kNearest);
-        std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(n), near.end());
-        from.clear();
-        to.clear();
-        for (size_t k = 0; k < n; ++k) {
-          from.push_back(ToD(snapshot[near[k].second].a));
-          to.push_back(ToD(snapshot[near[k].second].b));
-        }
-        // An affine map from enough matches where asked for (it follows foreshortening, which
-        // leaves a similarity's residual above the bound), else the similarity.
-        std::optional<LocalMap> map;
-        double rms_px = 0;
-        if (options.klt_warp == "affine" && n >= kMinAffineMatches) {
-          map = FitAffine(from, to, centre, options.max_scale_ratio, options.max_affine_anisotropy, &rms_px);
-          if (map && rms_px > options.grow_max_residual_px) map.reset();
-        }
-        if (!map) {
-          Similarity similarity;
-          if (!FitSimilarity(from, to, &similarity, &rms_px) || rms_px > options.grow_max_residual_px) continue;
-          if (similarity.scale > options.max_scale_ratio || similarity.scale < 1 / options.max_scale_ratio) continue;
-          const Circle circle_a{centre, 0.5 * cell};
-          const Circle circle_b{similarity.Apply(centre), 0.5 * cell * similarity.scale};
-          map = SimilarityMap(circle_a, circle_b, similarity.rotation_rad);
-        }
-        for (const Track& track : TrackInsideCircle(grey_a, grey_b, *map, 0.75 * cell, bin, result->corners_a, options)) {
-          (*matched_a)[static_cast<size_t>(track.corner)] = 1;
-          result->matches.push_back({result->corners_a[static_cast<size_t>(track.corner)], track.b, MatchOrigin::kGrow});
-          ++added;
-        }
-      }
-    }
-    result->grown += added;
-    first_new = snapshot.size();
-    if (added == 0) break;
-  }
-}
-
-// Global consistency: the correspondences that agree with one fundamental matrix (RANSAC; OpenCV
-// seeds its own generator, so the result is deterministic).
-void FilterByFundamental(const CornerMatcherOptions& options, CornerMatchResult* result) {
-  constexpr size_t kMinMatches = 12;
-  if (options.fundamental_max_error_px <= 0 || result->matches.size() < kMinMatches) return;
-  std::vector<cv::Point2f> a, b;
-  for (const PointMatch& m : result->matches) {
-    a.push_back(m.a);
-    b.push_back(m.b);
-  }
-  cv::Mat inliers;
-  const cv::Mat fundamental =
-      cv::findFundamentalMat(a, b, cv::FM_RANSAC, options.fundamental_max_error_px, 0.999,
-                             options.fundamental_max_iterations, inliers);
-  if (fundamental.empty() || inliers.empty()) return;
-  std::vector<PointMatch> kept;
-  for (size_t k = 0; k < result->matches.size(); ++k) {
-    if (inliers.at<uchar>(static_cast<int>(k))) kept.push_back(result->matches[k]);
-  }
-  result->fundamental_rejected = static_cast<int>(result->matches.size() - kept.size());
-  result->matches = std::move(kept);
-}
 
 // The candidates' corners of image 1 binned into square cells of the triple neighbourhood's
 // size, so that a trial looks at 3 x 3 cells instead of every candidate (trials run in the
@@ -695,12 +330,12 @@ void SearchHypothesis(const cv::Mat& grey_a, const cv::Mat& grey_b, const Corner
       if (d.x * d.x + d.y * d.y <= region_sq * (1 + 1e-9) + 1e-6) inside.push_back(static_cast<int>(corner));
     }
     // The triple's own affine map where asked for and plausible, else eq. (7)'s similarity.
-    std::optional<LocalMap> map;
+    std::optional<LocalImageMap> map;
     if (options.klt_warp == "affine") {
       map = TripleAffineMap(pa, pb, circle_a->centre_px, options.max_scale_ratio, options.max_affine_anisotropy);
     }
     if (!map) map = SimilarityMap(*circle_a, *circle_b, rotation);
-    for (const Track& track : TrackInsideCircle(grey_a, grey_b, *map, options.klt_region_scale * circle_a->radius_px,
+    for (const CornerTrack& track : TrackInsideCircle(grey_a, grey_b, *map, options.klt_region_scale * circle_a->radius_px,
                                                 inside, result.corners_a, options)) {
       matched_a[static_cast<size_t>(track.corner)] = 1;
       bool in_triple = false;
@@ -726,7 +361,7 @@ void SearchHypothesis(const cv::Mat& grey_a, const cv::Mat& grey_b, const Corner
     result.message = "no circle pair accepted";
     return;
   }
-  Grow(grey_a, grey_b, options, &matched_a, &result);
+  GrowMatches(grey_a, grey_b, options, &matched_a, &result);
   result.timings.grow_s = Lap(clock);
   FilterByFundamental(options, &result);
   result.timings.filter_s = Lap(clock);
