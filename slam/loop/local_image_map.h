@@ -3,6 +3,7 @@
 // through its triple, and the least-squares fits of nearby matches that growth uses.
 #pragma once
 
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>

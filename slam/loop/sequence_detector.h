@@ -187,9 +187,10 @@ struct SequenceDetectorOptions {
   // at 320x240 (recall at precision 1.0): office 0.702 -> 0.818 (2 false loops -> 0), lobby
   // 0.604 -> 0.595 and at seed 1 0.564 -> 0.558, the 0.1.0 office 0.818 -> 0.810 and lobby
   // 0.617 -> 0.611, twin_corridors 0 false at 320x240 and 640x480; the 640x480 lobby's false
-  // loops 10 -> 7. Of the 16 pairs rejected in the office and the two lobbies, 14 had poses 0.4-2.4 m
-  // off. A whole sequence one period off (the 640x480 lobby's pillars) agrees with itself and is
-  // not caught. 0 = off.
+  // loops 10 -> 7. Of the 16 pairs rejected in the office and the two lobbies, 15 had poses
+  // 0.4-2.4 m off (the office's 2 false loops and 13 that eval's overlap counts correct). A whole
+  // sequence one period off (the 640x480 lobby's pillars) agrees with itself and is not caught.
+  // 0 = off.
   int pose_jump_rows = 2;
   double pose_jump_m = 0.5;
   // Frames wider than this are scaled down to it (area averaging, slam/loop/detector_frames.h)
