@@ -152,8 +152,8 @@ struct DescriptorPyramids {
 };
 
 // One search: steps 2-6 with the draws of `seed`, corroboration, growth and the fundamental-matrix
-// filter. `result` holds the corners and the initial matches and receives the rest; `clock` times
-// its stages (see Lap).
+// filter. `result_ptr` holds the corners and the initial matches and receives the rest; `clock`
+// times its stages (see Lap).
 void SearchHypothesis(const cv::Mat& grey_a, const cv::Mat& grey_b, const CornerMatcherOptions& options,
                       std::uint64_t seed, DescriptorPyramids* pyramids, CornerMatchResult* result_ptr,
                       std::chrono::steady_clock::time_point* clock) {
@@ -438,9 +438,12 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
   // the first of equals; its timings are the sum over all searches.
   DescriptorPyramids pyramids;
   CornerMatchResult best;
+  const CornerMatchTimings shared_timings = result.timings;
   CornerMatchTimings search_timings;
   for (int h = 0; h < options_.hypotheses; ++h) {
-    CornerMatchResult attempt = result;
+    // The corners and initial matches for the search; the last (with one search, the only) takes
+    // them over instead of copying them.
+    CornerMatchResult attempt = h + 1 == options_.hypotheses ? std::move(result) : result;
     attempt.timings = {};
     SearchHypothesis(grey_a, grey_b, options_, HypothesisSeed(options_.seed, h), &pyramids, &attempt, &clock);
     search_timings += attempt.timings;
@@ -448,7 +451,7 @@ CornerMatchResult CornerMatcher::MatchWith(const cv::Mat& image_a, const std::ve
     const bool better = h == 0 || (attempt.success && (!best.success || attempt.matches.size() > best.matches.size()));
     if (better) best = std::move(attempt);
   }
-  best.timings = result.timings;
+  best.timings = shared_timings;
   best.timings += search_timings;
   return best;
 }

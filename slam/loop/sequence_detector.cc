@@ -32,6 +32,16 @@ AppearanceCandidate SequenceCandidate(const SequenceDetectorResult& result, size
   return c;
 }
 
+// Each matrix row's dataset frame, inverted: dataset frame -> matrix row.
+std::map<int, int> RowOfFrame(const std::vector<int>& frames) {
+  std::map<int, int> row_of;
+  for (size_t r = 0; r < frames.size(); ++r) row_of[frames[r]] = static_cast<int>(r);
+  return row_of;
+}
+
+// Where a pair's loop pose puts the query camera, in the match camera's frame (m).
+Eigen::Vector3d QueryCentreInMatch(const AppearanceCandidate& c) { return c.query_from_match.Inverse().translation; }
+
 constexpr const char* kLoneCornerPose =
     "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
 constexpr const char* kLoneGuidedPose =
@@ -134,7 +144,7 @@ namespace {
 // from pair to pair.
 bool PosesAgree(const AppearanceCandidate& a, const AppearanceCandidate& b, int positions, double agreement_m,
                 double agreement_deg) {
-  const double apart_m = (a.query_from_match.Inverse().translation - b.query_from_match.Inverse().translation).norm();
+  const double apart_m = (QueryCentreInMatch(a) - QueryCentreInMatch(b)).norm();
   const double apart_deg = geometry::RotationAngleRad(b.query_from_match.rotation.conjugate() * a.query_from_match.rotation) * 180.0 / M_PI;
   return apart_m <= agreement_m * positions && apart_deg <= agreement_deg;
 }
@@ -310,8 +320,7 @@ void AcceptTriangleConfirmed(const std::vector<bool>& verified_pair, const std::
                geometry_run.size() == num_sequences && accepted_sequence.size() == num_sequences,
            "one flag per candidate and per sequence");
   if (options.triangle_min_pairs == 0) return;
-  std::map<int, int> row_of;  // dataset frame -> matrix row
-  for (size_t r = 0; r < result.frames.size(); ++r) row_of[result.frames[r]] = static_cast<int>(r);
+  const std::map<int, int> row_of = RowOfFrame(result.frames);
   // Only the loops of sequences accepted before this test: a sequence accepted here closes no
   // other, so one weak link cannot carry a chain.
   std::vector<RowLoop> accepted_loops;
@@ -351,33 +360,37 @@ void AcceptTriangleConfirmed(const std::vector<bool>& verified_pair, const std::
 void RejectPoseJumps(const SequenceDetectorOptions& options, SequenceDetectorResult* result_ptr) {
   if (options.pose_jump_rows == 0) return;
   SequenceDetectorResult& result = *result_ptr;
-  std::map<int, int> row_of;  // dataset frame -> matrix row
-  for (size_t r = 0; r < result.frames.size(); ++r) row_of[result.frames[r]] = static_cast<int>(r);
-  std::vector<size_t> accepted;
+  const std::map<int, int> row_of = RowOfFrame(result.frames);
+  // The accepted pairs with their rows and query camera centre, each computed once: the test
+  // compares every pair with every other of its sequence.
+  struct AcceptedPair {
+    size_t candidate;
+    int sequence, query_row, match_row;
+    Eigen::Vector3d query_centre;
+  };
+  std::vector<AcceptedPair> accepted;
   for (size_t k = 0; k < result.candidates.size(); ++k) {
-    if (result.candidates[k].accepted) accepted.push_back(k);
+    const AppearanceCandidate& c = result.candidates[k];
+    if (c.accepted) {
+      accepted.push_back({k, c.sequence, row_of.at(c.query_frame), row_of.at(c.match_frame), QueryCentreInMatch(c)});
+    }
   }
   // Every verdict reads the accepted set as it was before this test, so the order of the
   // candidates does not matter.
   std::vector<size_t> jumps;
-  for (const size_t k : accepted) {
-    const AppearanceCandidate& c = result.candidates[k];
-    const int q = row_of.at(c.query_frame), b = row_of.at(c.match_frame);
+  for (const AcceptedPair& pair : accepted) {
     bool has_neighbour = false, agrees = false;
-    for (const size_t j : accepted) {
-      const AppearanceCandidate& other = result.candidates[j];
-      if (j == k || other.sequence != c.sequence) continue;
-      const int dq = std::abs(row_of.at(other.query_frame) - q), db = std::abs(row_of.at(other.match_frame) - b);
+    for (const AcceptedPair& other : accepted) {
+      if (other.candidate == pair.candidate || other.sequence != pair.sequence) continue;
+      const int dq = std::abs(other.query_row - pair.query_row), db = std::abs(other.match_row - pair.match_row);
       if (dq > options.pose_jump_rows || db > options.pose_jump_rows || dq + db == 0) continue;
       has_neighbour = true;
-      const double apart_m =
-          (c.query_from_match.Inverse().translation - other.query_from_match.Inverse().translation).norm();
-      if (apart_m <= options.pose_jump_m * (dq + db)) {
+      if ((pair.query_centre - other.query_centre).norm() <= options.pose_jump_m * (dq + db)) {
         agrees = true;
         break;
       }
     }
-    if (has_neighbour && !agrees) jumps.push_back(k);
+    if (has_neighbour && !agrees) jumps.push_back(pair.candidate);
   }
   for (const size_t k : jumps) {
     result.candidates[k].accepted = false;
