@@ -1,5 +1,6 @@
 #include "eval/loops/ground_truth_loops.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -58,6 +59,17 @@ bool IsGroundTruthLoop(const FrameTrack& track, int query, int match, double ove
   return query > match && overlap_query_in_match >= options.min_overlap && FarEnoughApart(track, query, match, options);
 }
 
+LoopLabel LabelLoop(const FrameTrack& track, int query, int match, double overlap_query_in_match,
+                    int match_view_left_at, const LoopGroundTruthOptions& options) {
+  if (!IsGroundTruthLoop(track, query, match, overlap_query_in_match, options)) return LoopLabel::kNotLoop;
+  if (!options.require_view_loss || match_view_left_at < query) return LoopLabel::kLoop;
+  return LoopLabel::kContinuousView;
+}
+
+LoopLabel GroundTruthLoops::SampledLabel(const FrameTrack& track, int a, int b, const LoopGroundTruthOptions& options) const {
+  return LabelLoop(track, frames[a], frames[b], overlap.at<float>(a, b), view_left_at[b], options);
+}
+
 int GroundTruthLoops::SampleIndex(int frame) const {
   const auto it = std::lower_bound(frames.begin(), frames.end(), frame);
   return it != frames.end() && *it == frame ? static_cast<int>(it - frames.begin()) : -1;
@@ -78,12 +90,20 @@ GroundTruthLoops GroundTruthFromOverlap(cv::Mat overlap, std::vector<int> frames
   gt.frames = std::move(frames);
   gt.overlap = std::move(overlap);
   const int n = static_cast<int>(gt.frames.size());
+  gt.view_left_at.assign(n, kViewNeverLeft);
+  for (int b = 0; b < n; ++b) {
+    const auto overlap_with_b = [&](int frame) { return gt.overlap.at<float>(gt.SampleIndex(frame), b); };
+    gt.view_left_at[b] = FirstViewLoss(gt.frames.begin() + b + 1, gt.frames.end(), overlap_with_b, options);
+  }
   gt.query_has_loop.assign(n, false);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < a; ++b) {
-      if (IsGroundTruthLoop(track, gt.frames[a], gt.frames[b], gt.overlap.at<float>(a, b), options)) {
+      const LoopLabel label = gt.SampledLabel(track, a, b, options);
+      if (label == LoopLabel::kLoop) {
         gt.query_has_loop[a] = true;
         ++gt.gt_loop_pairs;
+      } else if (label == LoopLabel::kContinuousView) {
+        ++gt.continuous_view_pairs;
       }
     }
     gt.gt_query_frames += gt.query_has_loop[a];

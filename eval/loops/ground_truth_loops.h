@@ -1,8 +1,10 @@
 // The ground-truth loop set of DESIGN.md "Definitions (eval)": frames i > j with
 // overlap(i, j) >= min_overlap whose path distance apart exceeds min_path_distance_m and whose time
-// apart exceeds min_time_s.
+// apart exceeds min_time_s, and (require_view_loss) whose camera lost sight of j's view between
+// them.
 #pragma once
 
+#include <climits>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -15,6 +17,18 @@ struct LoopGroundTruthOptions {
   double min_overlap = 0.3;          // DESIGN.md: overlap(i, j) >= 0.3
   double min_path_distance_m = 2.0;  // DESIGN.md: path distance apart > 2 m (along the ground truth)
   double min_time_s = 5.0;           // DESIGN.md: time apart > 5 s
+  // A loop is a return: the camera left a place and came back to it. DESIGN.md's three criteria
+  // also hold on a straight leg for a frame and the one 5 s behind it facing the same wall
+  // (forward motion keeps the far wall in view: overlap 1.0 at 2 m and 0 deg). Nothing was left
+  // there, odometry already links the two, and loop detectors are built to reject them (the
+  // appearance detector's near_revisit rule); yet they made 66 of the 0.2.0 lobby's 321
+  // "revisit frames" (lap 1's straights, before any earlier lap exists). With this set, (i, j) is
+  // a loop only when the camera's view left j's place in between: some sampled frame k,
+  // j < k < i, has overlap(k, j) < min_overlap. A pair that meets every other criterion is a
+  // "continuous view": neither a loop nor a false loop, so a detection of one is left out of
+  // precision, recall and the PR curve (metrics.json counts them). false = DESIGN.md's
+  // definition as written.
+  bool require_view_loss = true;
   // The overlap matrix is computed on frames 0, k, 2k, ... only (k = frame_step) to bound time
   // and memory (all frames' depth maps are held) on long datasets; 1 = every frame, exact.
   int frame_step = 1;
@@ -48,19 +62,48 @@ FrameTrack TrackOf(const io::StampedTrajectory& groundtruth);
 
 // Path and time criteria of a pair (either order).
 bool FarEnoughApart(const FrameTrack& track, int i, int j, const LoopGroundTruthOptions& options);
+// The overlap, path and time criteria (every criterion but the view loss).
 bool IsGroundTruthLoop(const FrameTrack& track, int query, int match, double overlap_query_in_match,
                        const LoopGroundTruthOptions& options);
+
+// What a (query, match) pair is to the ground truth.
+enum class LoopLabel {
+  kNotLoop,
+  kLoop,
+  kContinuousView,  // a loop but for the view loss (LoopGroundTruthOptions::require_view_loss)
+};
+// `match_view_left_at`: the first frame after `match` whose view left it (kViewNeverLeft if none).
+LoopLabel LabelLoop(const FrameTrack& track, int query, int match, double overlap_query_in_match,
+                    int match_view_left_at, const LoopGroundTruthOptions& options);
+inline constexpr int kViewNeverLeft = INT_MAX;
 
 struct GroundTruthLoops {
   std::vector<int> frames;               // the sampled dataset frames (rows/columns of `overlap`)
   cv::Mat overlap;                       // CV_32FC1, (a, b) = Overlap(frames[a], frames[b])
+  // Per sampled frame b: the first later sampled frame a with overlap(a, b) < min_overlap (a
+  // dataset frame), kViewNeverLeft when the view never leaves it.
+  std::vector<int> view_left_at;
   std::vector<bool> query_has_loop;      // per sampled frame: a ground-truth loop with an earlier sampled frame
   int gt_query_frames = 0;               // count of query_has_loop
   int gt_loop_pairs = 0;                 // pairs (i > j) of sampled frames that are loops
+  int continuous_view_pairs = 0;         // pairs (i > j) of sampled frames that are continuous views
 
   // Position of dataset frame `frame` among the sampled ones, or -1.
   int SampleIndex(int frame) const;
+  // The label of sampled frames a > b (positions in `frames`).
+  LoopLabel SampledLabel(const FrameTrack& track, int a, int b, const LoopGroundTruthOptions& options) const;
 };
+
+// The first frame of [first, last) (ascending frames after a match) whose overlap with the match,
+// by `overlap_with_match` (frame -> overlap(frame, match)), is below min_overlap; kViewNeverLeft
+// when none is.
+template <typename FrameIt, typename OverlapWithMatch>
+int FirstViewLoss(FrameIt first, FrameIt last, OverlapWithMatch overlap_with_match, const LoopGroundTruthOptions& options) {
+  for (; first != last; ++first) {
+    if (overlap_with_match(*first) < options.min_overlap) return *first;
+  }
+  return kViewNeverLeft;
+}
 
 // Sampled frames 0, k, 2k, ... < num_frames.
 std::vector<int> SampledFrames(int num_frames, int frame_step);

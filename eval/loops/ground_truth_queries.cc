@@ -43,7 +43,7 @@ std::vector<GroundTruthQuery> GroundTruthQueries(const GroundTruthLoops& gt, con
     double easiest = std::numeric_limits<double>::infinity();  // max(distance, angle) in units of "near"
     for (size_t b = 0; b < a; ++b) {
       const double overlap = gt.overlap.at<float>(static_cast<int>(a), static_cast<int>(b));
-      if (!IsGroundTruthLoop(track, gt.frames[a], gt.frames[b], overlap, options)) continue;
+      if (gt.SampledLabel(track, static_cast<int>(a), static_cast<int>(b), options) != LoopLabel::kLoop) continue;
       ++q.partners;
       if (overlap > q.best_overlap) {
         q.best_overlap = overlap;

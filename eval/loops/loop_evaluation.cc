@@ -1,5 +1,6 @@
 #include "eval/loops/loop_evaluation.h"
 
+#include <algorithm>
 #include <map>
 
 #include "eval/loops/loop_pose_error.h"
@@ -25,8 +26,27 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
     if (it == extra.end()) it = extra.emplace(index, LoadOracleFrame(dataset, index)).first;
     return it->second;
   };
+  // The overlaps of the sample are float: compute on-demand ones in float too, so that a pair gets
+  // the same label whichever way its overlap was computed.
+  const auto overlap_of = [&](int query, int match) {
+    const int a = result.gt.SampleIndex(query), b = result.gt.SampleIndex(match);
+    if (a >= 0 && b >= 0) return result.gt.overlap.at<float>(a, b);
+    return static_cast<float>(Overlap(oracle, frame_of(query), frame_of(match), options.overlap));
+  };
+  std::map<int, int> view_left_at;  // match frames outside the sample -> their first view loss
+  const auto view_left_at_of = [&](int match) {
+    const int b = result.gt.SampleIndex(match);
+    if (b >= 0) return result.gt.view_left_at[b];
+    auto it = view_left_at.find(match);
+    if (it == view_left_at.end()) {
+      const auto later = std::upper_bound(sampled.begin(), sampled.end(), match);
+      const auto overlap_with_match = [&](int frame) { return overlap_of(frame, match); };
+      it = view_left_at.emplace(match, FirstViewLoss(later, sampled.end(), overlap_with_match, options)).first;
+    }
+    return it->second;
+  };
   struct Label {
-    bool correct;
+    LoopLabel label;
     float overlap;
   };
   std::map<std::pair<int, int>, Label> labels;
@@ -34,16 +54,13 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
     const auto key = std::make_pair(c.query_frame, c.match_frame);
     auto it = labels.find(key);
     if (it == labels.end()) {
-      const int a = result.gt.SampleIndex(c.query_frame), b = result.gt.SampleIndex(c.match_frame);
-      // The matrix holds float overlaps: compare the on-demand value in float too, so a pair gets
-      // the same label whichever way it was computed.
-      const float overlap = a >= 0 && b >= 0
-                                ? result.gt.overlap.at<float>(a, b)
-                                : static_cast<float>(Overlap(oracle, frame_of(c.query_frame), frame_of(c.match_frame), options.overlap));
-      it = labels.emplace(key, Label{IsGroundTruthLoop(track, c.query_frame, c.match_frame, overlap, options), overlap})
-               .first;
+      const float overlap = overlap_of(c.query_frame, c.match_frame);
+      const LoopLabel label =
+          LabelLoop(track, c.query_frame, c.match_frame, overlap, view_left_at_of(c.match_frame), options);
+      it = labels.emplace(key, Label{label, overlap}).first;
     }
-    LabelledCandidate labelled{c, it->second.correct, it->second.overlap};
+    LabelledCandidate labelled{c, it->second.label == LoopLabel::kLoop, it->second.overlap};
+    labelled.continuous_view = it->second.label == LoopLabel::kContinuousView;
     if (c.match_from_query) {
       const LoopPoseError error = ComputeLoopPoseError(
           GroundTruthMatchFromQuery(dataset.groundtruth(), c.query_frame, c.match_frame), *c.match_from_query);

@@ -12,6 +12,7 @@ struct Pair {
   double score = 0;
   bool accepted = false;
   bool correct = false;
+  bool continuous_view = false;
   std::optional<double> pose_error_m = std::nullopt;  // of the first accepted copy
   std::optional<double> pose_error_deg = std::nullopt;
 };
@@ -22,7 +23,8 @@ std::vector<Pair> Distinct(const std::vector<const LabelledCandidate*>& candidat
   std::map<std::pair<int, int>, Pair> pairs;
   for (const LabelledCandidate* c : candidates) {
     const auto key = std::make_pair(c->candidate.query_frame, c->candidate.match_frame);
-    const auto [it, inserted] = pairs.try_emplace(key, Pair{key.first, key.second, c->candidate.score, false, c->correct});
+    const auto [it, inserted] =
+        pairs.try_emplace(key, Pair{key.first, key.second, c->candidate.score, false, c->correct, c->continuous_view});
     Pair& pair = it->second;
     pair.score = std::max(pair.score, c->candidate.score);
     if (c->candidate.accepted && !pair.accepted) {
@@ -140,12 +142,17 @@ nlohmann::json PoseMetricsJson(const std::optional<LoopPoseMetrics>& m) {
           {"recall_with_pose", Optional(m->recall_with_pose)}};
 }
 
-DetectorMetrics Metrics(const std::string& name, const std::vector<Pair>& swept, const std::set<int>& gt_query_frames,
+DetectorMetrics Metrics(const std::string& name, const std::vector<Pair>& all_pairs, const std::set<int>& gt_query_frames,
                         const std::set<int>& recall_frames, const LoopGroundTruthOptions& options) {
   DetectorMetrics m;
   m.detector = name;
-  std::vector<Pair> accepted;
-  for (const Pair& p : swept) {
+  std::vector<Pair> scored, accepted;  // without the continuous views
+  for (const Pair& p : all_pairs) {
+    if (p.continuous_view) {
+      m.continuous_view_detections += p.accepted ? 1 : 0;
+      continue;
+    }
+    scored.push_back(p);
     if (p.accepted) accepted.push_back(p);
   }
   const Counts counts = Count(accepted, gt_query_frames, recall_frames);
@@ -155,8 +162,8 @@ DetectorMetrics Metrics(const std::string& name, const std::vector<Pair>& swept,
   m.gt_query_frames = static_cast<int>(gt_query_frames.size());
   m.precision = Ratio(m.true_positives, m.detections);
   m.recall = Ratio(m.detected_query_frames, m.gt_query_frames);
-  m.pr_curve = PrCurve(swept, gt_query_frames, recall_frames);
-  m.candidates = static_cast<int>(swept.size());
+  m.pr_curve = PrCurve(scored, gt_query_frames, recall_frames);
+  m.candidates = static_cast<int>(scored.size());
   if (m.gt_query_frames > 0) {
     // The highest recall of a threshold without a false positive (0 when the best-scored one is wrong).
     double best = 0;
@@ -205,6 +212,7 @@ nlohmann::json LoopMetricsJson(const DetectorMetrics& m) {
           {"detected_query_frames", m.detected_query_frames},
           {"gt_query_frames", m.gt_query_frames},
           {"candidates", m.candidates},
+          {"continuous_view_detections", m.continuous_view_detections},
           {"pr_curve", curve},
           {"loop_pose", PoseMetricsJson(m.loop_pose)}};
 }

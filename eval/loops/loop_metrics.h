@@ -20,6 +20,9 @@ struct LabelledCandidate {
   LoopCandidate candidate;
   bool correct = false;
   double overlap = 0;  // overlap(query, match) of DESIGN.md, the label's main criterion
+  // A loop but for the view loss (LoopLabel::kContinuousView): neither correct nor false, left out
+  // of every metric but DetectorMetrics::continuous_view_detections.
+  bool continuous_view = false;
   // Set when the candidate has a match_from_query (eval/loops/loop_pose_error.h).
   std::optional<double> pose_error_m = std::nullopt;
   std::optional<double> pose_error_deg = std::nullopt;
@@ -65,6 +68,7 @@ struct DetectorMetrics {
   std::optional<double> recall_at_100_precision;  // null when there is no ground-truth query frame
   std::vector<PrPoint> pr_curve;         // one point per distinct score, descending thresholds
   int candidates = 0;                    // distinct pairs the PR curve sweeps
+  int continuous_view_detections = 0;    // distinct accepted pairs left out as continuous views
   std::optional<LoopPoseMetrics> loop_pose;  // null when no detection carries a pose
 };
 
@@ -74,7 +78,8 @@ struct DetectorMetrics {
 // pairs count once, with their highest score, accepted when any copy is.
 // Detections are the accepted candidates; the PR curve sweeps every candidate of a detector (for
 // "all": the accepted ones of every detector, so there scores of different detectors are mixed).
-// A pair's pose error is that of its first accepted copy in `candidates`' order (loops.json's),
+// Continuous views (LabelledCandidate::continuous_view) are left out of everything but
+// continuous_view_detections. A pair's pose error is that of its first accepted copy in `candidates`' order (loops.json's),
 // none when that copy has no pose; `options` gives the pose tolerances (pose_max_error_*).
 std::vector<DetectorMetrics> ComputeLoopMetrics(const std::vector<LabelledCandidate>& candidates,
                                                 const std::set<int>& gt_query_frames,

@@ -17,6 +17,7 @@ LoopGroundTruthOptions LoopsOptionsFromConfig(const nlohmann::json& config, cons
   fields.Read("min_overlap", &options.min_overlap);
   fields.Read("min_path_distance_m", &options.min_path_distance_m);
   fields.Read("min_time_s", &options.min_time_s);
+  fields.Read("require_view_loss", &options.require_view_loss);
   fields.Read("frame_step", &options.frame_step);
   fields.Read("view_near_distance_m", &options.view_near_distance_m);
   fields.Read("view_near_angle_deg", &options.view_near_angle_deg);
@@ -36,6 +37,7 @@ nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& o) {
            {{"min_overlap", o.min_overlap},
             {"min_path_distance_m", o.min_path_distance_m},
             {"min_time_s", o.min_time_s},
+            {"require_view_loss", o.require_view_loss},
             {"frame_step", o.frame_step},
             {"view_near_distance_m", o.view_near_distance_m},
             {"view_near_angle_deg", o.view_near_angle_deg},
@@ -58,7 +60,8 @@ std::string FileNamePart(const std::string& name) {
 
 std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidates) {
   std::string csv =
-      "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg\n";
+      "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg,"
+      "continuous_view\n";
   char head[64], tail[128], pose[96];
   for (const LabelledCandidate& l : candidates) {
     const LoopCandidate& c = l.candidate;
@@ -70,7 +73,7 @@ std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidat
     } else {
       std::snprintf(pose, sizeof(pose), ",");  // two empty fields
     }
-    csv.append(head).append(c.detector).append(tail).append(pose).append("\n");
+    csv.append(head).append(c.detector).append(tail).append(pose).append(l.continuous_view ? ",1\n" : ",0\n");
   }
   return csv;
 }
@@ -150,6 +153,7 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
   json["loops_ground_truth"]["sampled_frames"] = evaluation.gt.frames.size();
   json["loops_ground_truth"]["gt_query_frames"] = evaluation.gt_query_frames.size();
   json["loops_ground_truth"]["gt_loop_pairs"] = evaluation.gt.gt_loop_pairs;
+  json["loops_ground_truth"]["continuous_view_pairs"] = evaluation.gt.continuous_view_pairs;
   json["loops_ground_truth"]["candidates"] = candidates.size();
   json["files"] = {{"dataset", dataset.folder().string()}, {"loops", loops_file.string()}};
   return json;

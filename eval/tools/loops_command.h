@@ -14,7 +14,7 @@
 namespace loopbench::eval {
 
 // The "loops" object of a tool config (unknown keys are errors):
-//   {"loops": {"min_overlap", "min_path_distance_m", "min_time_s", "frame_step", "view_near_distance_m",
+//   {"loops": {"min_overlap", "min_path_distance_m", "min_time_s", "require_view_loss", "frame_step", "view_near_distance_m",
 //              "view_near_angle_deg", "pose_max_error_m", "pose_max_error_deg", "grid_cols",
 //              "grid_rows", "depth_tolerance_rel", "depth_tolerance_abs_m"}}
 LoopGroundTruthOptions LoopsOptionsFromConfig(const nlohmann::json& config, const std::string& source);
@@ -27,7 +27,7 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
                         const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots);
 
 // candidates.csv: query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,
-// pose_error_m,pose_error_deg (one row per candidate, in loops.json's order; booleans 0/1; the
+// pose_error_m,pose_error_deg,continuous_view (one row per candidate, in loops.json's order; booleans 0/1; the
 // pose errors with 4 decimals, empty fields for a candidate without match_from_query).
 std::string LabelledCandidatesCsv(const std::vector<LabelledCandidate>& candidates);
 

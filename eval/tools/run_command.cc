@@ -111,8 +111,11 @@ void TrajectorySection(std::ostringstream& md, const std::string& name, const nl
 void LoopsSection(std::ostringstream& md, const nlohmann::json& metrics) {
   const nlohmann::json& gt = metrics["loops_ground_truth"];
   md << "## loops.json\n\nGround-truth loops: overlap >= " << Number(gt["min_overlap"], "%g") << ", path distance > "
-     << Number(gt["min_path_distance_m"], "%g") << " m, time > " << Number(gt["min_time_s"], "%g") << " s; "
-     << gt["gt_query_frames"].dump() << " query frames with a loop (" << gt["gt_loop_pairs"].dump() << " pairs, "
+     << Number(gt["min_path_distance_m"], "%g") << " m, time > " << Number(gt["min_time_s"], "%g") << " s"
+     << (gt.value("require_view_loss", false) ? ", the view lost in between (" + gt["continuous_view_pairs"].dump() +
+                                                    " continuous-view pairs left out)"
+                                              : std::string())
+     << "; " << gt["gt_query_frames"].dump() << " query frames with a loop (" << gt["gt_loop_pairs"].dump() << " pairs, "
      << gt["sampled_frames"].dump() << " frames sampled every " << gt["frame_step"].dump() << ").\n\n";
   md << "| detector | precision | recall | recall at 100 % precision | detections | true positives | GT query frames |\n";
   md << "|---|---|---|---|---|---|---|\n";

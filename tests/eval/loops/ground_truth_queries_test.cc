@@ -22,7 +22,9 @@ class GroundTruthQueriesTest : public ::testing::Test {
  protected:
   void SetUp() override {
     // Frames 0, 100, 200, 300 sampled out of 301 at 10 Hz and 0.4 m/s: every pair is 10 s and
-    // 4 m of path apart, so the overlap alone decides which pairs are loops.
+    // 4 m of path apart, so the overlap alone decides which pairs are loops (no sampled frame lies
+    // between 0 and 100 to lose sight of 0, so the view-loss criterion is off: view_loss_test.cc).
+    options_.require_view_loss = false;
     for (int f = 0; f <= 300; ++f) {
       track_.time_s.push_back(0.1 * f);
       track_.path_m.push_back(0.04 * f);

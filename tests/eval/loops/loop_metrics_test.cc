@@ -105,11 +105,21 @@ TEST_F(BoxRoomLoops, PlantedDetectionsGiveExactPrecisionAndRecall) {
 TEST_F(BoxRoomLoops, OptionsChangeTheGroundTruth) {
   const io::Dataset dataset = io::Dataset::Open(folder_);
   LoopGroundTruthOptions options;
-  options.min_time_s = 0;          // now (26, 25) is a loop: overlap >= 0.3 ...
+  options.min_time_s = 0;          // now (26, 25) meets DESIGN.md's criteria: overlap >= 0.3 ...
   options.min_path_distance_m = 0; // ... and any distance
+  const LoopEvaluation continuous = EvaluateLoops(dataset, {Candidate(26, 25, "vote", 1, true)}, options);
+  // ... but no frame between them lost sight of 25: a continuous view, neither right nor wrong.
+  EXPECT_FALSE(continuous.candidates[0].correct);
+  EXPECT_TRUE(continuous.candidates[0].continuous_view);
+  EXPECT_EQ(Find(continuous.detectors, "vote").detections, 0);
+  EXPECT_EQ(Find(continuous.detectors, "vote").continuous_view_detections, 1);
+  EXPECT_EQ(continuous.gt.gt_query_frames, 26);  // the same loops as with the defaults
+  options.require_view_loss = false;  // DESIGN.md's definition as written
   const LoopEvaluation e = EvaluateLoops(dataset, {Candidate(26, 25, "vote", 1, true)}, options);
   EXPECT_TRUE(e.candidates[0].correct);
+  EXPECT_FALSE(e.candidates[0].continuous_view);
   EXPECT_EQ(e.gt.gt_query_frames, 47);  // every frame after the first overlaps its predecessor
+  EXPECT_EQ(e.gt.continuous_view_pairs, 0);
   options.min_overlap = 1.01;
   EXPECT_THROW(options.Check(), InputError);
 }

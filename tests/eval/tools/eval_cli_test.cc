@@ -103,6 +103,36 @@ TEST_F(EvalCli, BadLoopsFileExitsTwoWithOneLineNamingIt) {
   EXPECT_EQ(option.err, "loopbench-eval: --set: loops.min_overlp: unknown key (a typo? keys are checked, not ignored)\n");
 }
 
+// (26, 25) overlaps but is 0.1 s apart; with the time and path bounds off it meets DESIGN.md's
+// criteria, yet no frame between lost sight of 25: a continuous view, counted apart, unless
+// require_view_loss is off.
+TEST_F(EvalCli, LoopsLeavesContinuousViewsOutUnlessTold) {
+  const std::filesystem::path loops = scratch_.path() / "loops.json";
+  WriteLoopsFile(loops, {{26, 25, "vote", 1.0, true, true, 40}});
+  const std::filesystem::path out = scratch_.path() / "eval";
+  const std::string args = "loops --no-plots --dataset " + Quote(dataset_) + " --loops " + Quote(loops) + " --out " +
+                           Quote(out) + " --set loops.min_time_s=0 --set loops.min_path_distance_m=0";
+  const Result r = RunTool(EvalExe(), args, scratch_.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json m = io::ReadJsonFile(out / "metrics.json");
+  EXPECT_EQ(m["loops"]["vote"]["detections"], 0);
+  EXPECT_EQ(m["loops"]["vote"]["continuous_view_detections"], 1);
+  EXPECT_GT(m["loops_ground_truth"]["continuous_view_pairs"].get<int>(), 40);
+  EXPECT_EQ(m["loops_ground_truth"]["require_view_loss"], true);
+  std::string csv = Slurp(out / "candidates.csv");
+  EXPECT_EQ(csv.substr(csv.size() - 3), ",1\n") << csv;
+
+  const Result off = RunTool(EvalExe(), args + " --set loops.require_view_loss=false", scratch_.path());
+  ASSERT_EQ(off.exit_code, 0) << off.err;
+  m = io::ReadJsonFile(out / "metrics.json");
+  EXPECT_EQ(m["loops"]["vote"]["detections"], 1);
+  EXPECT_EQ(m["loops"]["vote"]["true_positives"], 1);
+  EXPECT_EQ(m["loops"]["vote"]["continuous_view_detections"], 0);
+  EXPECT_EQ(m["loops_ground_truth"]["continuous_view_pairs"], 0);
+  csv = Slurp(out / "candidates.csv");
+  EXPECT_EQ(csv.substr(csv.size() - 3), ",0\n") << csv;
+}
+
 // Loop poses against the dataset's ground truth: the exact relative pose scores 0, one shifted by
 // 2 m scores 2 m and is beyond the 1 m tolerance (until the option widens it).
 TEST_F(EvalCli, LoopsScoresTheLoopPoses) {
@@ -130,8 +160,9 @@ TEST_F(EvalCli, LoopsScoresTheLoopPoses) {
   for (std::string line; std::getline(csv, line);) rows.push_back(CsvFields(line));
   ASSERT_EQ(rows.size(), 4u);
   const auto column = std::find(rows[0].begin(), rows[0].end(), "pose_error_m") - rows[0].begin();
-  ASSERT_EQ(static_cast<size_t>(column) + 2, rows[0].size());  // appended: pose_error_m, pose_error_deg
-  EXPECT_EQ(rows[0].back(), "pose_error_deg");
+  ASSERT_EQ(static_cast<size_t>(column) + 3, rows[0].size());  // appended: pose_error_m, pose_error_deg, continuous_view
+  EXPECT_EQ(rows[0][column + 1], "pose_error_deg");
+  EXPECT_EQ(rows[0].back(), "continuous_view");
   EXPECT_NEAR(std::stod(rows[1][column]), 0.0, 1e-3);
   EXPECT_NEAR(std::stod(rows[1][column + 1]), 0.0, 1e-3);
   EXPECT_NEAR(std::stod(rows[2][column]), 2.0, 1e-3);
@@ -254,11 +285,13 @@ TEST_F(EvalCli, RunScoresTheGroundTruthAsZeroAndFindsTheLapsAndLoops) {
   std::vector<std::string> rows;
   for (std::string line; std::getline(csv, line);) rows.push_back(line);
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(rows[0], "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg");
+  EXPECT_EQ(rows[0],
+            "query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,pose_error_m,pose_error_deg,"
+            "continuous_view");
   const auto overlap_of = [](const std::string& row) { return std::stod(CsvFields(row).at(8)); };
-  EXPECT_EQ(CsvFields(rows[1]).size(), 11u) << rows[1];
-  EXPECT_EQ(rows[1].substr(rows[1].size() - 14), ",0.0000,0.0000") << rows[1];  // the exact pose
-  EXPECT_EQ(rows[2].substr(rows[2].size() - 2), ",,") << rows[2];  // a candidate without a pose: two empty fields
+  EXPECT_EQ(CsvFields(rows[1]).size(), 12u) << rows[1];
+  EXPECT_EQ(rows[1].substr(rows[1].size() - 16), ",0.0000,0.0000,0") << rows[1];  // the exact pose; not a continuous view
+  EXPECT_EQ(rows[2].substr(rows[2].size() - 4), ",,,0") << rows[2];  // a candidate without a pose: two empty fields
   const std::string first_prefix = "30,6,vote,1,1,1,40,", second_prefix = "35,23,vote,0.5,1,1,12,";
   ASSERT_EQ(rows[1].rfind(first_prefix, 0), 0u) << rows[1];
   ASSERT_EQ(rows[2].rfind(second_prefix, 0), 0u) << rows[2];
