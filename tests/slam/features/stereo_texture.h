@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "slam/geometry/pinhole_camera.h"
+#include "tests/testing/uniform_lcg.h"
 
 namespace loopbench::testing {
 
@@ -19,11 +20,7 @@ struct Wave {
 // linear congruential sequence, so the image is the same on every machine).
 inline std::vector<Wave> TextureWaves(std::uint64_t seed) {
   std::vector<Wave> waves;
-  std::uint64_t state = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-  auto next = [&state]() {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) / static_cast<double>(1ULL << 53);
-  };
+  loopbench::testing::UniformLcg next(loopbench::testing::UniformLcg::Step(seed));
   for (int i = 0; i < 24; ++i) {
     const double wavelength = 6 + 34 * next();
     const double angle = 2 * M_PI * next();

@@ -6,6 +6,7 @@
 
 #include "slam/io/error.h"
 #include "slam/odometry/robust_pose_refinement.h"
+#include "tests/testing/uniform_lcg.h"
 
 namespace loopbench::odometry {
 namespace {
@@ -28,11 +29,7 @@ Problem MakeProblem(int count, double outlier_fraction, double noise_px = 0) {
       Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1, -0.1).normalized())), Eigen::Vector3d(0.4, -0.2, 1.1));
   const geometry::Rigid3d world_from_cam = problem.cam_from_world.Inverse();
   const auto camera = Camera();
-  std::uint64_t state = 12345;
-  auto uniform = [&state]() {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) / static_cast<double>(1ULL << 53);
-  };
+  loopbench::testing::UniformLcg uniform(12345);
   for (int i = 0; i < count; ++i) {
     const Eigen::Vector2d pixel(5 + 310 * uniform(), 5 + 230 * uniform());
     const double depth = 1 + 7 * uniform();

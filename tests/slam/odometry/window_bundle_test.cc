@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "slam/io/error.h"
+#include "tests/testing/uniform_lcg.h"
 
 namespace loopbench::odometry {
 namespace {
@@ -18,12 +19,8 @@ geometry::StereoRig Rig() {
 }
 
 // Fixed LCG so the data is the same everywhere.
-struct Uniform {
-  std::uint64_t state = 99;
-  double operator()() {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) / static_cast<double>(1ULL << 53);
-  }
+struct Uniform : loopbench::testing::UniformLcg {
+  Uniform() : UniformLcg(99) {}
 };
 
 // The exact stereo observation of `point_in_world` from `world_from_cam`.
