@@ -14,7 +14,7 @@
 #endif
 
 #include "sim/render/camera_rays.h"
-#include "sim/render/packet_shading.h"
+#include "sim/render/packet_shader.h"
 
 namespace loopbench::sim {
 
