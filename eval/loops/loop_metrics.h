@@ -79,8 +79,9 @@ struct DetectorMetrics {
 // Detections are the accepted candidates; the PR curve sweeps every candidate of a detector (for
 // "all": the accepted ones of every detector, so there scores of different detectors are mixed).
 // Continuous views (LabelledCandidate::continuous_view) are left out of everything but
-// continuous_view_detections. A pair's pose error is that of its first accepted copy in `candidates`' order (loops.json's),
-// none when that copy has no pose; `options` gives the pose tolerances (pose_max_error_*).
+// continuous_view_detections. A pair's pose error is that of its first accepted copy in
+// `candidates`' order (loops.json's), none when that copy has no pose; `options` gives the pose
+// tolerances (pose_max_error_*).
 std::vector<DetectorMetrics> ComputeLoopMetrics(const std::vector<LabelledCandidate>& candidates,
                                                 const std::set<int>& gt_query_frames,
                                                 const std::set<int>& recall_frames = {},
