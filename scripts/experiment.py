@@ -293,12 +293,17 @@ def main():
             # Accepted loops that are loops and whose pose is within eval's tolerances (1 m, 10 deg)
             # over those with a pose: precision counts frames, this counts the constraints closed on.
             "loop_precision_with_pose": find(run_metrics, "loops.vote.loop_pose.precision_with_pose"),
+            # Recall over the frames the appearance pass queried (eval's loops_over_query_frames, from
+            # the run's appearance_frames.txt): one keyframe per frame_step frames, so side by side
+            # the detectors compare on these frames.
+            "loop_recall_over_appearance_frames": find(run_metrics, "loops_over_query_frames.detectors.vote.recall"),
         })
         if find(run_metrics, "loops.sequence") is not None:
             headline.update({
                 "sequence_precision": find(run_metrics, "loops.sequence.precision"),
                 "sequence_recall": find(run_metrics, "loops.sequence.recall"),
                 "sequence_precision_with_pose": find(run_metrics, "loops.sequence.loop_pose.precision_with_pose"),
+                "sequence_recall_over_appearance_frames": find(run_metrics, "loops_over_query_frames.detectors.sequence.recall"),
                 "appearance_loop_edges": find(run_info, "loops.appearance.loop_edges"),
             })
     headline.update({k: round(v, 3) for k, v in timings.items()})

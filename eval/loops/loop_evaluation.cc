@@ -9,7 +9,7 @@
 namespace loopbench::eval {
 
 LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopCandidate>& candidates,
-                             const LoopGroundTruthOptions& options) {
+                             const LoopGroundTruthOptions& options, const std::set<int>& query_frames) {
   options.Check();
   const CorrespondenceOracle oracle(dataset.info().rig.camera, options.oracle);
   const FrameTrack track = TrackOf(dataset.groundtruth());
@@ -81,6 +81,22 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
     }
   }
   result.detectors = ComputeLoopMetrics(result.candidates, result.gt_query_frames, recall_frames, options);
+  if (!query_frames.empty()) {
+    // Only sampled ones: an unsampled frame's own loops are not known.
+    std::set<int> query_frames_set;
+    for (const int frame : query_frames) {
+      if (result.gt.SampleIndex(frame) >= 0) query_frames_set.insert(frame);
+    }
+    result.sampled_query_frames = static_cast<int>(query_frames_set.size());
+    for (const int frame : result.gt_query_frames) {
+      if (query_frames_set.count(frame)) result.query_frame_gt_frames.insert(frame);
+    }
+    // An empty recall set means "every frame" to the metrics; no sampled query frame is none.
+    if (!query_frames_set.empty()) {
+      result.query_frame_detectors =
+          ComputeLoopMetrics(result.candidates, result.query_frame_gt_frames, query_frames_set, options);
+    }
+  }
   result.gt_queries = GroundTruthQueries(result.gt, track, dataset.groundtruth(), options, result.candidates);
   return result;
 }

@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   loops_cmd->add_option("--dataset", dataset_dir, "loopbench dataset folder")->required();
   loops_cmd->add_option("--loops", loops_file, "loops.json (schema loopbench.loops/1)")->required();
   loops_cmd->add_flag("--no-plots", no_plots, "skip the PNG plots");
+  std::filesystem::path query_frames_file;
+  loops_cmd->add_option("--query-frames", query_frames_file,
+                        "TUM file of the frames a detector queried (a run's appearance_frames.txt or keyframes.txt): "
+                        "also the recall over those frames only (\"loops_over_query_frames\")");
   add_common(loops_cmd);
 
   // matching
@@ -133,13 +137,14 @@ int main(int argc, char** argv) {
       const LoopGroundTruthOptions options = LoopsOptionsFromConfig(config, source);
       io::WriteJsonFileAtomic(out_dir / "config.json", LoopsOptionsToJson(options));
       const io::Dataset dataset = io::Dataset::Open(dataset_dir);
-      const nlohmann::json metrics = RunLoops(dataset, loops_file, options, out_dir, !no_plots);
+      const nlohmann::json metrics = RunLoops(dataset, loops_file, options, out_dir, !no_plots, query_frames_file);
       WriteMetrics(out_dir, metrics);
       const auto& all = metrics["loops"]["all"];
       std::printf("loops (all accepted): precision %s, recall %s over %d ground-truth query frames, %d detections\n",
                   all["precision"].dump().c_str(), all["recall"].dump().c_str(), all["gt_query_frames"].get<int>(),
                   all["detections"].get<int>());
       std::printf("%s", LoopPoseSummary(metrics, options).c_str());
+      std::printf("%s", QueryFrameRecallSummary(metrics).c_str());
       const auto& by_view = metrics["loops_by_view_change"];
       std::printf("recall by view change of the easiest partner (near: within %g m and %g deg; moderate: twice that):",
                   options.view_near_distance_m, options.view_near_angle_deg);
@@ -171,6 +176,7 @@ int main(int argc, char** argv) {
       if (metrics.contains("loops")) {
         std::printf("loops (all accepted): precision %s, recall %s\n", metrics["loops"]["all"]["precision"].dump().c_str(),
                     metrics["loops"]["all"]["recall"].dump().c_str());
+        std::printf("%s", QueryFrameRecallSummary(metrics).c_str());
       }
       std::printf("report: %s\n", (out_dir / "report.md").string().c_str());
     }

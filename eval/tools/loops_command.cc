@@ -1,5 +1,6 @@
 #include "eval/tools/loops_command.h"
 
+#include "eval/loops/query_frames_file.h"
 #include "eval/loops/loop_evaluation.h"
 #include "eval/plots/evaluation_plots.h"
 #include "eval/tools/output_folder.h"
@@ -103,9 +104,12 @@ std::string LoopPoseSummary(const nlohmann::json& metrics, const LoopGroundTruth
 }
 
 nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path& loops_file,
-                        const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots) {
+                        const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots,
+                        const std::filesystem::path& query_frames_file) {
   const std::vector<LoopCandidate> candidates = ReadLoopsFile(loops_file, dataset.num_frames());
-  const LoopEvaluation evaluation = EvaluateLoops(dataset, candidates, options);
+  // Read before any work, so that a bad file fails fast.
+  const std::set<int> query_frames = query_frames_file.empty() ? std::set<int>{} : ReadQueryFrames(query_frames_file, dataset);
+  const LoopEvaluation evaluation = EvaluateLoops(dataset, candidates, options, query_frames);
   io::WriteFileAtomic(out_dir / "candidates.csv", LabelledCandidatesCsv(evaluation.candidates));
   io::WriteFileAtomic(out_dir / "gt_queries.csv", GroundTruthQueriesCsv(evaluation.gt_queries));
   nlohmann::json json;
@@ -156,7 +160,27 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
   json["loops_ground_truth"]["continuous_view_pairs"] = evaluation.gt.continuous_view_pairs;
   json["loops_ground_truth"]["candidates"] = candidates.size();
   json["files"] = {{"dataset", dataset.folder().string()}, {"loops", loops_file.string()}};
+  if (!query_frames_file.empty()) {
+    nlohmann::json detectors = nlohmann::json::object();
+    for (const DetectorMetrics& d : evaluation.query_frame_detectors) detectors[d.detector] = LoopMetricsJson(d);
+    json["loops_over_query_frames"] = {{"file", query_frames_file.string()},
+                                    {"frames", query_frames.size()},
+                                    {"sampled_query_frames", evaluation.sampled_query_frames},
+                                    {"gt_query_frames", evaluation.query_frame_gt_frames.size()},
+                                    {"detectors", detectors}};
+  }
   return json;
+}
+
+std::string QueryFrameRecallSummary(const nlohmann::json& metrics) {
+  if (!metrics.contains("loops_over_query_frames")) return "";
+  const nlohmann::json& k = metrics.at("loops_over_query_frames");
+  std::string line = "recall over the " + k.at("gt_query_frames").dump() + " revisit frames of " +
+                     k.at("file").get<std::string>() + " (of its " + k.at("sampled_query_frames").dump() + " sampled frames):";
+  for (const auto& [name, d] : k.at("detectors").items()) {
+    line += " " + name + " " + d.at("recall").dump() + " (at 100 % precision " + d.at("recall_at_100_precision").dump() + ")";
+  }
+  return line + "\n";
 }
 
 }  // namespace loopbench::eval

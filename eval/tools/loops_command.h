@@ -23,8 +23,17 @@ nlohmann::json LoopsOptionsToJson(const LoopGroundTruthOptions& options);
 // Returns {"loops": {"<detector>": {...}, "all": {...}}, "loops_ground_truth": {...}}, writes
 // out_dir/candidates.csv (every candidate with its label, so a false loop can be looked up) and,
 // when `plots`, out_dir/plots/pr_<detector>.png and gt_overlap.png (listed under "plots").
+// With `query_frames_file` (TUM: a run's appearance_frames.txt or keyframes.txt) also
+// "loops_over_query_frames": {"file", "frames", "sampled_query_frames", "gt_query_frames",
+// "detectors": {"<detector>": {...}}}, the same metrics with recall over the sampled ones of those
+// frames only (eval/loops/query_frames_file.h).
 nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path& loops_file,
-                        const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots);
+                        const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots,
+                        const std::filesystem::path& query_frames_file = {});
+
+// "recall over the N revisit frames of FILE (of its M sampled frames): <detector> R (at 100 %
+// precision R100) ..." from RunLoops' result; empty without "loops_over_query_frames".
+std::string QueryFrameRecallSummary(const nlohmann::json& metrics);
 
 // candidates.csv: query_frame,match_frame,detector,score,verified,accepted,inliers,correct,overlap,
 // pose_error_m,pose_error_deg,continuous_view (one row per candidate, in loops.json's order; booleans 0/1; the

@@ -125,6 +125,20 @@ void LoopsSection(std::ostringstream& md, const nlohmann::json& metrics) {
        << d["true_positives"].dump() << " | " << d["gt_query_frames"].dump() << " |\n";
   }
   md << "\n";
+  if (metrics.contains("loops_over_query_frames")) {
+    // The appearance pass queries one keyframe per frame_step frames only: its recall over every
+    // revisit frame is capped near 1 / frame_step, so the detectors compare over its frames.
+    const nlohmann::json& k = metrics["loops_over_query_frames"];
+    md << "Recall over the frames of `" << k["file"].get<std::string>() << "` only (" << k["frames"].dump() << " frames, "
+       << k["sampled_query_frames"].dump() << " of them sampled, " << k["gt_query_frames"].dump()
+       << " with a loop): the frames the appearance pass queried, where every detector could find a loop:\n\n";
+    md << "| detector | recall over these frames | recall at 100 % precision | GT query frames among them |\n|---|---|---|---|\n";
+    for (const auto& [name, d] : k["detectors"].items()) {
+      md << "| " << name << " | " << Number(d["recall"], "%.4f") << " | " << Number(d["recall_at_100_precision"], "%.4f")
+         << " | " << d["gt_query_frames"].dump() << " |\n";
+    }
+    md << "\n";
+  }
   // Precision counts frames; a loop that is a loop can still carry a pose one texture period off.
   bool pose_header = false;
   for (const auto& [name, d] : metrics["loops"].items()) {
@@ -214,8 +228,12 @@ nlohmann::json RunRun(const RunCommandArgs& args, const RunOptions& options) {
     TrajectorySection(md, "trajectory_closed", metrics["trajectory_closed"]);
   }
   if (has_loops) {
-    nlohmann::json loop_json = RunLoops(dataset, loops, options.loops, args.out_dir, args.plots);
+    // The frames the run's appearance pass queried (appearance_frames.txt): the recall over them too.
+    const std::filesystem::path query_frames = args.run_dir / "appearance_frames.txt";
+    nlohmann::json loop_json = RunLoops(dataset, loops, options.loops, args.out_dir, args.plots,
+                                        std::filesystem::exists(query_frames) ? query_frames : std::filesystem::path());
     metrics["loops"] = loop_json["loops"];
+    if (loop_json.contains("loops_over_query_frames")) metrics["loops_over_query_frames"] = loop_json["loops_over_query_frames"];
     metrics["loops_ground_truth"] = loop_json["loops_ground_truth"];
     metrics["loops_by_view_change"] = loop_json["loops_by_view_change"];
     if (loop_json.contains("plots")) metrics["loops_plots"] = loop_json["plots"];

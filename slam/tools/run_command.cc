@@ -6,13 +6,15 @@
 // odometry and the loop stage did there, for finding where a run went wrong), run.json; with
 // loop.appearance_enabled
 // (or --vocab FILE) also seed 001's appearance pass over the keyframes after the last frame,
-// its loops in loops.json (detector "sequence") and similarity.png / similarity_clean.png.
+// its loops in loops.json (detector "sequence"), similarity.png / similarity_clean.png and
+// appearance_frames.txt (TUM: the keyframes of its matrix, the frames it queried).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <future>
+#include <map>
 #include <optional>
 #include <utility>
 #include <opencv2/core/version.hpp>
@@ -171,11 +173,13 @@ int Run(const RunArgs& args) {
     if (progress) std::fprintf(stderr, "\n");
     nlohmann::json appearance = nullptr;
     double appearance_s = 0;
+    std::vector<int> appearance_frames;  // the dataset frames of the pass's matrix rows
     if (vocabulary) {
       const auto pass_start = std::chrono::steady_clock::now();
       if (!args.quiet) std::fprintf(stderr, "loopbench-slam: appearance pass over %zu keyframes\n", system.global_map().keyframes().size());
       const pipeline::AppearancePassResult pass = system.RunAppearancePass(dataset, *vocabulary);
       closings += pass.closed;
+      appearance_frames = pass.detection.frames;
       loop::WriteSimilarityPng(pass.detection.similarity, out / "similarity.png");
       loop::WriteSimilarityPng(pass.detection.cleaned, out / "similarity_clean.png");
       int significant = 0, verified = 0;
@@ -207,6 +211,19 @@ int Run(const RunArgs& args) {
     io::StampedTrajectory keyframes;
     for (const auto& keyframe : system.global_map().keyframes()) keyframes.push_back({keyframe.timestamp_ns, keyframe.world_from_cam});
     io::WriteTumTrajectory(out / "keyframes.txt", keyframes, "keyframe poses after the last loop closing, world_from_left_cam");
+    if (!appearance_frames.empty()) {
+      // The frames the appearance pass queried (one keyframe per frame_step frames), so that eval
+      // can give every detector's recall over them (eval/README.md "Recall over query frames").
+      std::map<int, io::StampedPose> keyframe_of_frame;
+      for (const auto& keyframe : system.global_map().keyframes()) {
+        keyframe_of_frame[keyframe.frame_index] = {keyframe.timestamp_ns, keyframe.world_from_cam};
+      }
+      io::StampedTrajectory rows;
+      for (const int frame : appearance_frames) rows.push_back(keyframe_of_frame.at(frame));
+      io::WriteTumTrajectory(out / "appearance_frames.txt", rows,
+                             "the keyframes of the appearance pass's similarity matrix (its query frames), poses after the last "
+                             "loop closing, world_from_left_cam");
+    }
     io::WriteFileAtomic(out / "frames.csv", frames_csv);
     nlohmann::json candidates = nlohmann::json::array();
     for (const auto& c : system.loop_candidates()) {

@@ -4,12 +4,14 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "eval/loops/loops_file.h"
 #include "slam/io/json_file.h"
+#include "slam/io/trajectory_io.h"
 #include "tests/eval/box_room_dataset.h"
 #include "tests/testing/paths.h"
 
@@ -211,6 +213,118 @@ TEST_F(EvalCli, MalformedLoopPoseExitsTwoWithOneLineNamingIt) {
                        ": candidates[1].match_from_query: expected 7 finite numbers [tx, ty, tz, qx, qy, qz, qw]\n");
   EXPECT_FALSE(std::filesystem::exists(out / "metrics.json"));
   EXPECT_EQ(io::ReadJsonFile(out / "run.json")["status"], "failed");
+}
+
+// The ground-truth query frames of gt_queries.csv (its first column).
+std::vector<int> GroundTruthQueryFrames(const std::filesystem::path& csv_file) {
+  std::istringstream csv(Slurp(csv_file));
+  std::vector<int> frames;
+  std::string line;
+  std::getline(csv, line);  // header
+  while (std::getline(csv, line)) frames.push_back(std::stoi(CsvFields(line).at(0)));
+  return frames;
+}
+
+// Frames 0, 6, ..., 42 of the box room (two laps of 24 frames) as a TUM file, the way a run
+// writes the frames its appearance pass queried (appearance_frames.txt).
+void WriteEverySixthFrame(const std::filesystem::path& dataset, const std::filesystem::path& file) {
+  const io::StampedTrajectory truth = io::ReadTumTrajectory(dataset / "groundtruth.txt");
+  io::StampedTrajectory frames;
+  for (std::size_t k = 0; k < truth.size(); k += 6) frames.push_back(truth[k]);
+  io::WriteTumTrajectory(file, frames);
+}
+
+// Recall over query frames: a detector that queried only these frames can find loops only there,
+// so the denominator is those with a ground-truth loop; precision and the all-frame recall are
+// those without.
+TEST_F(EvalCli, LoopsRecallOverQueryFramesCountsThoseFramesOnly) {
+  const std::filesystem::path frames = scratch_.path() / "appearance_frames.txt";
+  WriteEverySixthFrame(dataset_, frames);
+  const std::filesystem::path loops = scratch_.path() / "loops.json";
+  // 30 is a query frame, 33 is not; both revisit the first lap.
+  WriteLoopsFile(loops, {{30, 6, "sequence", 1.0, true, true, 40}, {33, 9, "sequence", 1.0, true, true, 40}});
+  const std::filesystem::path out = scratch_.path() / "eval";
+  const std::string args = "loops --no-plots --dataset " + Quote(dataset_) + " --loops " + Quote(loops) + " --out " + Quote(out);
+  const Result r = RunTool(EvalExe(), args + " --query-frames " + Quote(frames), scratch_.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json m = io::ReadJsonFile(out / "metrics.json");
+  const std::vector<int> gt_frames = GroundTruthQueryFrames(out / "gt_queries.csv");
+  ASSERT_EQ(static_cast<int>(gt_frames.size()), m["loops"]["sequence"]["gt_query_frames"].get<int>());
+  const int gt_queried = static_cast<int>(std::count_if(gt_frames.begin(), gt_frames.end(), [](int f) { return f % 6 == 0; }));
+  ASSERT_GT(gt_queried, 1);
+  ASSERT_TRUE(std::count(gt_frames.begin(), gt_frames.end(), 33)) << "the other detection must be a revisit too";
+  EXPECT_EQ(m["loops"]["sequence"]["detected_query_frames"], 2);
+  const nlohmann::json& k = m["loops_over_query_frames"];
+  EXPECT_EQ(k["file"], frames.string());
+  EXPECT_EQ(k["frames"], 8);
+  EXPECT_EQ(k["sampled_query_frames"], 8);
+  EXPECT_EQ(k["gt_query_frames"].get<int>(), gt_queried);
+  const nlohmann::json& d = k["detectors"]["sequence"];
+  EXPECT_EQ(d["detected_query_frames"], 1);
+  EXPECT_EQ(d["gt_query_frames"].get<int>(), gt_queried);
+  EXPECT_DOUBLE_EQ(d["recall"].get<double>(), 1.0 / gt_queried);
+  EXPECT_DOUBLE_EQ(d["precision"].get<double>(), m["loops"]["sequence"]["precision"].get<double>());
+  EXPECT_NE(r.out.find("recall over the " + std::to_string(gt_queried) + " revisit frames of " + frames.string()), std::string::npos)
+      << r.out;
+
+  // frame_step 4 samples 0, 4, 8, ...: of the query frames only 0, 12, 24, 36 are sampled.
+  const Result sampled = RunTool(EvalExe(), args + " --query-frames " + Quote(frames) + " --set loops.frame_step=4", scratch_.path());
+  ASSERT_EQ(sampled.exit_code, 0) << sampled.err;
+  EXPECT_EQ(io::ReadJsonFile(out / "metrics.json")["loops_over_query_frames"]["sampled_query_frames"], 4);
+
+  // Without --query-frames there is no such section.
+  ASSERT_EQ(RunTool(EvalExe(), args, scratch_.path()).exit_code, 0);
+  EXPECT_FALSE(io::ReadJsonFile(out / "metrics.json").contains("loops_over_query_frames"));
+}
+
+TEST_F(EvalCli, QueryFramesOfAnotherDatasetExitTwoNamingTheStamp) {
+  const std::filesystem::path frames = scratch_.path() / "appearance_frames.txt";
+  std::ofstream(frames) << "0 0 0 0 0 0 0 1\n0.25 0 0 0 0 0 0 1\n";
+  const std::filesystem::path loops = scratch_.path() / "loops.json";
+  WriteLoopsFile(loops, {{30, 6, "sequence", 1.0, true, true, 40}});
+  const std::filesystem::path out = scratch_.path() / "eval";
+  const std::string args = "loops --no-plots --dataset " + Quote(dataset_) + " --loops " + Quote(loops) + " --out " + Quote(out) +
+                           " --query-frames " + Quote(frames);
+  const Result r = RunTool(EvalExe(), args, scratch_.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "loopbench-eval: " + frames.string() +
+                       ": timestamp 0.250000000 s: no frame of the dataset has it; expected the timestamps of " +
+                       (dataset_ / "groundtruth.txt").string() + "\n");
+  EXPECT_FALSE(std::filesystem::exists(out / "metrics.json"));
+  std::ofstream(frames) << "0 0 0 nan 0 0 0 1\n";
+  const Result nan = RunTool(EvalExe(), args, scratch_.path());
+  EXPECT_EQ(nan.exit_code, 2);
+  EXPECT_NE(nan.err.find(frames.string() + ": line 1"), std::string::npos) << nan.err;
+}
+
+// `run` reads the run's appearance_frames.txt: metrics.json and report.md get the recall over it.
+TEST_F(EvalCli, RunReportsTheRecallOverTheAppearanceFrames) {
+  const std::filesystem::path run = scratch_.path() / "run";
+  std::filesystem::create_directories(run);
+  WriteEverySixthFrame(dataset_, run / "appearance_frames.txt");
+  WriteLoopsFile(run / "loops.json", {{30, 6, "sequence", 1.0, true, true, 40}, {33, 9, "vote", 1.0, true, true, 40}});
+  const std::filesystem::path out = scratch_.path() / "eval";
+  const std::string args = "run --no-plots --dataset " + Quote(dataset_) + " --run " + Quote(run) + " --out " + Quote(out);
+  const Result r = RunTool(EvalExe(), args, scratch_.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json m = io::ReadJsonFile(out / "metrics.json");
+  ASSERT_TRUE(m.contains("loops_over_query_frames"));
+  const nlohmann::json& k = m["loops_over_query_frames"];
+  EXPECT_EQ(k["file"], (run / "appearance_frames.txt").string());
+  EXPECT_EQ(k["detectors"]["sequence"]["detected_query_frames"], 1);
+  EXPECT_EQ(k["detectors"]["vote"]["detected_query_frames"], 0);  // 33 was not queried
+  EXPECT_EQ(k["detectors"]["all"]["detected_query_frames"], 1);
+  const std::string report = Slurp(out / "report.md");
+  EXPECT_NE(report.find("Recall over the frames of `" + (run / "appearance_frames.txt").string() + "` only"), std::string::npos)
+      << report;
+  char row[64];
+  std::snprintf(row, sizeof(row), "| sequence | %.4f |", k["detectors"]["sequence"]["recall"].get<double>());
+  EXPECT_NE(report.find(row), std::string::npos) << report;
+
+  // A run without the file (no appearance pass) has no such section.
+  std::filesystem::remove(run / "appearance_frames.txt");
+  ASSERT_EQ(RunTool(EvalExe(), args, scratch_.path()).exit_code, 0);
+  EXPECT_FALSE(io::ReadJsonFile(out / "metrics.json").contains("loops_over_query_frames"));
 }
 
 // The trajectory inputs users get wrong most: each is one line naming the file, exit code 2.

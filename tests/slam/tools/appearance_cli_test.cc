@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "slam/io/dataset.h"
@@ -320,6 +321,20 @@ TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
   }
   // The loop poses reach loops.json from the pass too.
   EXPECT_GE(ExpectLoopPosesNearGroundTruth(loops, Dir() / "revisit", 0.05, 2.0), accepted);
+  // appearance_frames.txt: the matrix rows' keyframes, which every sequence candidate queries from.
+  const io::StampedTrajectory rows = io::ReadTumTrajectory(out / "appearance_frames.txt");
+  EXPECT_EQ(static_cast<int>(rows.size()), summary.at("keyframes").get<int>());
+  std::set<std::int64_t> keyframe_stamps, row_stamps;
+  for (const io::StampedPose& k : io::ReadTumTrajectory(out / "keyframes.txt")) keyframe_stamps.insert(k.timestamp_ns);
+  for (const io::StampedPose& row : rows) {
+    EXPECT_TRUE(keyframe_stamps.count(row.timestamp_ns)) << row.timestamp_ns;
+    row_stamps.insert(row.timestamp_ns);
+  }
+  const io::StampedTrajectory truth = io::ReadTumTrajectory(Dir() / "revisit" / "groundtruth.txt");
+  for (const auto& c : loops.at("candidates")) {
+    EXPECT_TRUE(row_stamps.count(truth.at(c.at("query_frame").get<size_t>()).timestamp_ns)) << c.dump();
+    EXPECT_TRUE(row_stamps.count(truth.at(c.at("match_frame").get<size_t>()).timestamp_ns)) << c.dump();
+  }
   // Every accepted appearance loop with the geometry's own counts is one edge of the pose graph
   // (those accepted from a confirmed sequence's lower counts are not).
   EXPECT_LE(summary.at("loop_edges").get<int>(), accepted) << summary.dump();
