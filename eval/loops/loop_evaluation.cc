@@ -83,18 +83,18 @@ LoopEvaluation EvaluateLoops(const io::Dataset& dataset, const std::vector<LoopC
   result.detectors = ComputeLoopMetrics(result.candidates, result.gt_query_frames, recall_frames, options);
   if (!query_frames.empty()) {
     // Only sampled ones: an unsampled frame's own loops are not known.
-    std::set<int> query_frames_set;
+    std::set<int> sampled_query_frames;
     for (const int frame : query_frames) {
-      if (result.gt.SampleIndex(frame) >= 0) query_frames_set.insert(frame);
+      if (result.gt.SampleIndex(frame) >= 0) sampled_query_frames.insert(frame);
     }
-    result.sampled_query_frames = static_cast<int>(query_frames_set.size());
+    result.sampled_query_frames = static_cast<int>(sampled_query_frames.size());
     for (const int frame : result.gt_query_frames) {
-      if (query_frames_set.count(frame)) result.query_frame_gt_frames.insert(frame);
+      if (sampled_query_frames.count(frame)) result.query_frame_gt_frames.insert(frame);
     }
     // An empty recall set means "every frame" to the metrics; no sampled query frame is none.
-    if (!query_frames_set.empty()) {
+    if (!sampled_query_frames.empty()) {
       result.query_frame_detectors =
-          ComputeLoopMetrics(result.candidates, result.query_frame_gt_frames, query_frames_set, options);
+          ComputeLoopMetrics(result.candidates, result.query_frame_gt_frames, sampled_query_frames, options);
     }
   }
   result.gt_queries = GroundTruthQueries(result.gt, track, dataset.groundtruth(), options, result.candidates);

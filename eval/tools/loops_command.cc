@@ -1,7 +1,7 @@
 #include "eval/tools/loops_command.h"
 
-#include "eval/loops/query_frames_file.h"
 #include "eval/loops/loop_evaluation.h"
+#include "eval/loops/query_frames_file.h"
 #include "eval/plots/evaluation_plots.h"
 #include "eval/tools/output_folder.h"
 #include "slam/io/file_bytes.h"
@@ -107,7 +107,7 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
                         const LoopGroundTruthOptions& options, const std::filesystem::path& out_dir, bool plots,
                         const std::filesystem::path& query_frames_file) {
   const std::vector<LoopCandidate> candidates = ReadLoopsFile(loops_file, dataset.num_frames());
-  // Read before any work, so that a bad file fails fast.
+  // Read before the overlap matrix (the costly part), so that a bad file fails fast.
   const std::set<int> query_frames = query_frames_file.empty() ? std::set<int>{} : ReadQueryFrames(query_frames_file, dataset);
   const LoopEvaluation evaluation = EvaluateLoops(dataset, candidates, options, query_frames);
   io::WriteFileAtomic(out_dir / "candidates.csv", LabelledCandidatesCsv(evaluation.candidates));
@@ -164,20 +164,21 @@ nlohmann::json RunLoops(const io::Dataset& dataset, const std::filesystem::path&
     nlohmann::json detectors = nlohmann::json::object();
     for (const DetectorMetrics& d : evaluation.query_frame_detectors) detectors[d.detector] = LoopMetricsJson(d);
     json["loops_over_query_frames"] = {{"file", query_frames_file.string()},
-                                    {"frames", query_frames.size()},
-                                    {"sampled_query_frames", evaluation.sampled_query_frames},
-                                    {"gt_query_frames", evaluation.query_frame_gt_frames.size()},
-                                    {"detectors", detectors}};
+                                       {"frames", query_frames.size()},
+                                       {"sampled_query_frames", evaluation.sampled_query_frames},
+                                       {"gt_query_frames", evaluation.query_frame_gt_frames.size()},
+                                       {"detectors", detectors}};
   }
   return json;
 }
 
 std::string QueryFrameRecallSummary(const nlohmann::json& metrics) {
   if (!metrics.contains("loops_over_query_frames")) return "";
-  const nlohmann::json& k = metrics.at("loops_over_query_frames");
-  std::string line = "recall over the " + k.at("gt_query_frames").dump() + " revisit frames of " +
-                     k.at("file").get<std::string>() + " (of its " + k.at("sampled_query_frames").dump() + " sampled frames):";
-  for (const auto& [name, d] : k.at("detectors").items()) {
+  const nlohmann::json& over = metrics.at("loops_over_query_frames");
+  std::string line = "recall over the " + over.at("gt_query_frames").dump() + " revisit frames of " +
+                     over.at("file").get<std::string>() + " (of its " + over.at("sampled_query_frames").dump() +
+                     " sampled frames):";
+  for (const auto& [name, d] : over.at("detectors").items()) {
     line += " " + name + " " + d.at("recall").dump() + " (at 100 % precision " + d.at("recall_at_100_precision").dump() + ")";
   }
   return line + "\n";

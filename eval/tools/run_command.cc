@@ -128,12 +128,12 @@ void LoopsSection(std::ostringstream& md, const nlohmann::json& metrics) {
   if (metrics.contains("loops_over_query_frames")) {
     // The appearance pass queries one keyframe per frame_step frames only: its recall over every
     // revisit frame is capped near 1 / frame_step, so the detectors compare over its frames.
-    const nlohmann::json& k = metrics["loops_over_query_frames"];
-    md << "Recall over the frames of `" << k["file"].get<std::string>() << "` only (" << k["frames"].dump() << " frames, "
-       << k["sampled_query_frames"].dump() << " of them sampled, " << k["gt_query_frames"].dump()
+    const nlohmann::json& over = metrics["loops_over_query_frames"];
+    md << "Recall over the frames of `" << over["file"].get<std::string>() << "` only (" << over["frames"].dump() << " frames, "
+       << over["sampled_query_frames"].dump() << " of them sampled, " << over["gt_query_frames"].dump()
        << " with a loop): the frames the appearance pass queried, where every detector could find a loop:\n\n";
     md << "| detector | recall over these frames | recall at 100 % precision | GT query frames among them |\n|---|---|---|---|\n";
-    for (const auto& [name, d] : k["detectors"].items()) {
+    for (const auto& [name, d] : over["detectors"].items()) {
       md << "| " << name << " | " << Number(d["recall"], "%.4f") << " | " << Number(d["recall_at_100_precision"], "%.4f")
          << " | " << d["gt_query_frames"].dump() << " |\n";
     }

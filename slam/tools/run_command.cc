@@ -223,6 +223,10 @@ int Run(const RunArgs& args) {
       io::WriteTumTrajectory(out / "appearance_frames.txt", rows,
                              "the keyframes of the appearance pass's similarity matrix (its query frames), poses after the last "
                              "loop closing, world_from_left_cam");
+    } else {
+      // A file from an earlier run into this folder would give eval's recall over frames this run
+      // did not query.
+      std::filesystem::remove(out / "appearance_frames.txt");
     }
     io::WriteFileAtomic(out / "frames.csv", frames_csv);
     nlohmann::json candidates = nlohmann::json::array();

@@ -335,6 +335,10 @@ TEST_F(AppearanceCli, RunWithVocabularyAddsTheAppearancePass) {
     EXPECT_TRUE(row_stamps.count(truth.at(c.at("query_frame").get<size_t>()).timestamp_ns)) << c.dump();
     EXPECT_TRUE(row_stamps.count(truth.at(c.at("match_frame").get<size_t>()).timestamp_ns)) << c.dump();
   }
+  // A run into the same folder without the pass leaves no appearance_frames.txt of the last one.
+  const CommandResult plain = RunSlam("run " + (Dir() / "revisit").string() + " --out " + out.string() + " --quiet", Dir());
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_FALSE(fs::exists(out / "appearance_frames.txt"));
   // Every accepted appearance loop with the geometry's own counts is one edge of the pose graph
   // (those accepted from a confirmed sequence's lower counts are not).
   EXPECT_LE(summary.at("loop_edges").get<int>(), accepted) << summary.dump();
