@@ -5,6 +5,7 @@ depth-based ground-truth correspondence of DESIGN.md, plus accuracy and correct-
 against view change (PNG).
 
   scripts/table1.py --build build --work /tmp/table1 [--pairs 20] [--set loop.corner.theta_deg=8] [--matcher-seeds 0,1,2,3]
+                    [--diagnose]      (per pair: visible and repeatable corners, right NCC candidates)
   scripts/table1.py --build build --work /tmp/table1 --methods corner --metrics-out RUN/metrics.json \
       --out RUN --no-plot --set loop.corner.theta_deg=10      (one sweep point, see sweeps/corner_theta_ncc.json)
 
@@ -309,6 +310,67 @@ def score(ds, i, j, matches):
     return error
 
 
+def diagnose(ds, i, j, corners_a, corners_b, initial, eps_px=2.0):
+    """Where the corner matcher's pair (i, j) is lost, stage by stage: image i's corners whose
+    true image lies in j ("visible"), those with a corner of j within eps_px of it ("repeatable":
+    the most any corner-to-corner match can get right), and step 1's NCC candidates within eps_px
+    of the truth (the triples' raw material). corners_*: N x 2, initial: M x 4 (xa, ya, xb, yb)."""
+    corners_a = np.asarray(corners_a, float).reshape(-1, 2)
+    corners_b = np.asarray(corners_b, float).reshape(-1, 2)
+    truth = project_truth(ds, i, j, corners_a) if len(corners_a) else np.zeros((0, 2))
+    visible = np.isfinite(truth[:, 0])
+    repeatable = 0
+    if visible.any() and len(corners_b):
+        gap = np.linalg.norm(truth[visible][:, None, :] - corners_b[None, :, :], axis=2).min(axis=1)
+        repeatable = int((gap <= eps_px).sum())
+    initial = np.asarray(initial, float).reshape(-1, 4)
+    return {"corners_a": len(corners_a), "corners_b": len(corners_b), "visible": int(visible.sum()),
+            "repeatable": repeatable, "initial": len(initial),
+            "initial_right": int((score(ds, i, j, initial) <= eps_px).sum())}
+
+
+def read_corners_csv(path):
+    """loopbench-slam match --corners: image,x,y rows -> (corners of a, corners of b)."""
+    a, b = [], []
+    with open(path) as f:
+        next(f)
+        for line in f:
+            name, x, y = line.strip().split(",")
+            (a if name == "a" else b).append((float(x), float(y)))
+    return np.array(a).reshape(-1, 2), np.array(b).reshape(-1, 2)
+
+
+def run_diagnosis(args, out_dir, table_rows, results):
+    """diagnose() on every Table I pair: the corner matcher once more, with its corners and step 1's
+    candidates written out."""
+    rows = []
+    print("\ndiagnosis of the corner matcher (eps 2 px): corners of i whose true image is in j (visible), with a "
+          "corner of j there (repeatable); step 1's NCC candidates that are right; the final correct matches")
+    print("%-9s %5s %5s %11s %8s %11s %15s %9s" % ("scene", "i", "j", "corners i/j", "visible", "repeatable",
+                                                   "initial right", "correct"))
+    for scene, ds, r in table_rows:
+        stem = os.path.join(out_dir, "%s_%06d_%06d_diagnosis" % (scene, r["i"], r["j"]))
+        cmd = [os.path.join(args.build, "slam", "loopbench-slam"), "match", ds.left(r["i"]), ds.left(r["j"]),
+               "--method", "corner", "--out", stem + "_matches.csv", "--initial", stem + "_initial.csv",
+               "--corners", stem + "_corners.csv"]
+        for o in args.overrides:
+            cmd += ["--set", o]
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+        corners_a, corners_b = read_corners_csv(stem + "_corners.csv")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # no candidates: a header only
+            initial = np.loadtxt(stem + "_initial.csv", delimiter=",", skiprows=1, usecols=(0, 1, 2, 3), ndmin=2)
+        d = diagnose(ds, r["i"], r["j"], corners_a, corners_b, initial)
+        d.update({"scene": scene, "i": r["i"], "j": r["j"], "yaw_deg": r["yaw_deg"], "scale": r["scale"],
+                  "correct_2px": int((results[(scene, r["i"], r["j"])]["corner"]["errors"] <= 2).sum())})
+        ds.forget_depths()
+        rows.append(d)
+        print("%-9s %5d %5d %5d/%5d %8d %11d %8d/%6d %9d" % (scene, r["i"], r["j"], d["corners_a"], d["corners_b"],
+                                                            d["visible"], d["repeatable"], d["initial_right"],
+                                                            d["initial"], d["correct_2px"]), flush=True)
+    return rows
+
+
 def ensure_dataset(build, work, scene, width, height):
     folder = os.path.join(work, scene)
     if os.path.exists(os.path.join(folder, "dataset.json")):
@@ -383,6 +445,9 @@ def main():
     parser.add_argument("--metrics-out", help="write a flat metrics JSON (sweep point): accuracy_2px, correct_2px, ...")
     parser.add_argument("--no-plot", action="store_true", help="skip the view-change plot (and its extra pairs)")
     parser.add_argument("--no-bench", action="store_true", help="skip the one-process timing of corner vs SIFT")
+    parser.add_argument("--diagnose", action="store_true",
+                        help="per pair, where the corner matcher loses it: visible and repeatable corners, right NCC "
+                             "candidates (table1.json: diagnosis)")
     parser.add_argument("--matcher-seeds", default="",
                         help="comma-separated loop.corner.seed values: the corner matcher's totals per seed and their range")
     args = parser.parse_args()
@@ -445,6 +510,8 @@ def main():
             summary["bench_one_process"] = bench
             print("one process (match-bench, median of %d): corner %.2f ms, sift %.2f ms per pair; ratio %.3f"
                   % (args.repeat, bench["corner_ms"], bench["sift_ms"], bench["ratio"]))
+    if args.diagnose and "corner" in methods:
+        summary["diagnosis"] = run_diagnosis(args, out_dir, table_rows, results)
     seeds = [int(x) for x in args.matcher_seeds.split(",") if x.strip()]
     if seeds and "corner" in methods and "sift" in methods:
         sift_correct = [int((results[(sc, r["i"], r["j"])]["sift"]["errors"] <= 2).sum()) for sc, _, r in table_rows]

@@ -73,6 +73,7 @@ struct Matched {
   std::vector<loop::PointMatch> matches;
   std::vector<loop::CirclePair> circles;
   std::vector<InitialMatch> initial;  // corner only
+  std::vector<cv::Point2f> corners_a, corners_b;  // corner only: both images' Harris corners
   std::string message;
   std::string stats;
   double seconds = 0;
@@ -96,6 +97,8 @@ Matched RunMethod(Method method, const MatchConfig& config, const cv::Mat& a, co
                     " corners, " + std::to_string(result.initial_matches.size()) + " initial matches, " +
                     std::to_string(result.trials) + " trials, " + std::to_string(result.angle_tests_passed) +
                     " passed the angle test, " + std::to_string(result.descriptor_pairs) + " descriptor pairs";
+    matched.corners_a = std::move(result.corners_a);  // after the counts above read them
+    matched.corners_b = std::move(result.corners_b);
   } else {
     loop::SiftMatcherOptions options = config.sift;
     options.ransac = method == Method::kSiftRansac;
@@ -171,6 +174,20 @@ void WriteInitialCsv(const std::filesystem::path& file, const std::vector<Initia
   io::WriteFileAtomic(file, text);
 }
 
+// Both images' corners, to tell a pair whose corners do not repeat from one the matcher misses.
+void WriteCornersCsv(const std::filesystem::path& file, const std::vector<cv::Point2f>& corners_a,
+                     const std::vector<cv::Point2f>& corners_b) {
+  std::string text = "image,x,y\n";
+  char line[96];
+  for (const auto& [name, corners] : {std::pair{"a", &corners_a}, std::pair{"b", &corners_b}}) {
+    for (const cv::Point2f& p : *corners) {
+      std::snprintf(line, sizeof(line), "%s,%.3f,%.3f\n", name, p.x, p.y);
+      text += line;
+    }
+  }
+  io::WriteFileAtomic(file, text);
+}
+
 void WriteCirclesCsv(const std::filesystem::path& file, const std::vector<loop::CirclePair>& circles) {
   std::string text = "xa,ya,ra,xb,yb,rb,descriptor_distance,matches\n";
   char line[256];
@@ -183,7 +200,7 @@ void WriteCirclesCsv(const std::filesystem::path& file, const std::vector<loop::
 }
 
 struct MatchArgs {
-  std::string image_a, image_b, method = "corner", out, viz, config, circles, initial;
+  std::string image_a, image_b, method = "corner", out, viz, config, circles, initial, corners;
   std::vector<std::string> overrides;
   int repeat = 1;
   int threads = 1;  // OpenCV's worker threads, as in match-bench
@@ -200,6 +217,7 @@ std::function<int()> SetupMatch(CLI::App& sub) {
                  "accepted circle pairs CSV (corner): xa,ya,ra,xb,yb,rb,descriptor_distance,matches");
   sub.add_option("--initial", args->initial,
                  "step 1's NCC candidates CSV (corner): xa,ya,xb,yb,ncc (mutual top-k, before the circle tests)");
+  sub.add_option("--corners", args->corners, "both images' Harris corners CSV (corner): image,x,y (image a or b)");
   sub.add_option("--viz", args->viz, "PNG of both images with the matches (and accepted circles)");
   sub.add_option("--config", args->config, "JSON config; reads loop.corner and loop.sift");
   sub.add_option("--set", args->overrides, "dotted.key=value override, e.g. loop.corner.theta_deg=10");
@@ -221,6 +239,7 @@ std::function<int()> SetupMatch(CLI::App& sub) {
     WriteMatchesCsv(args->out, matched.matches);
     if (!args->circles.empty()) WriteCirclesCsv(args->circles, matched.circles);
     if (!args->initial.empty()) WriteInitialCsv(args->initial, matched.initial);
+    if (!args->corners.empty()) WriteCornersCsv(args->corners, matched.corners_a, matched.corners_b);
     if (!args->viz.empty()) WriteVisualisation(args->viz, a, b, matched);
     std::printf("%s: %zu matches, %zu circles (%s)%s%s\nmatching time: %.3f ms\n", args->method.c_str(),
                 matched.matches.size(), matched.circles.size(), matched.stats.c_str(),

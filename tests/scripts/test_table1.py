@@ -91,6 +91,46 @@ class Table1OracleTest(unittest.TestCase):
         truth = table1.project_truth(ds, 0, 1, u)
         np.testing.assert_allclose(truth[inside], expected[inside], atol=1e-6)
 
+class DiagnoseTest(unittest.TestCase):
+    """The stages of diagnose() on a plane seen from two poses, where every transfer is exact."""
+
+    def test_counts_visible_repeatable_corners_and_right_candidates(self):
+        pi, pj = pose([0, 0, 0]), pose([0.3, -0.1, 0.4])
+        ds = FakeDataset([plane_depth(pi, 2, 5.0), plane_depth(pj, 2, 5.0)], [pi, pj])
+        corners_a = np.array([[10, 10], [20, 12], [30, 20], [40, 30], [50, 36], [62.5, 24]], float)
+        truth = analytic(pi, pj, corners_a, ds.depth(0))
+        inside = (truth[:, 0] >= 0) & (truth[:, 0] <= W - 1) & (truth[:, 1] >= 0) & (truth[:, 1] <= H - 1)
+        self.assertEqual(inside.sum(), 5)  # the last corner's image leaves frame j
+        # Corners of j: at the true images of the first three (one 1.5 px off, within 2 px), one
+        # 3 px off the fourth's, and two elsewhere.
+        corners_b = np.vstack([truth[0], truth[1] + [1.5, 0], truth[2], truth[3] + [0, 3], [5, 40], [60, 5]])
+        initial = np.array([np.r_[corners_a[0], truth[0]], np.r_[corners_a[1], truth[1] + [1.5, 0]],
+                            np.r_[corners_a[2], [5, 40]], np.r_[corners_a[3], truth[3] + [0, 3]]])
+        d = table1.diagnose(ds, 0, 1, corners_a, corners_b, initial)
+        self.assertEqual(d, {"corners_a": 6, "corners_b": 6, "visible": 5, "repeatable": 3, "initial": 4,
+                             "initial_right": 2})
+        # A tolerance of 3 px takes the fourth corner and its candidate too.
+        d3 = table1.diagnose(ds, 0, 1, corners_a, corners_b, initial, eps_px=3.0)
+        self.assertEqual((d3["repeatable"], d3["initial_right"]), (4, 3))
+
+    def test_empty_inputs_count_zero(self):
+        pi, pj = pose([0, 0, 0]), pose([0.3, -0.1, 0.4])
+        ds = FakeDataset([plane_depth(pi, 2, 5.0), plane_depth(pj, 2, 5.0)], [pi, pj])
+        d = table1.diagnose(ds, 0, 1, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 4)))
+        self.assertEqual(d, {"corners_a": 0, "corners_b": 0, "visible": 0, "repeatable": 0, "initial": 0,
+                             "initial_right": 0})
+
+    def test_reads_the_corners_file(self):
+        import tempfile
+        with tempfile.TemporaryDirectory() as folder:
+            path = os.path.join(folder, "corners.csv")
+            with open(path, "w") as f:
+                f.write("image,x,y\na,1.000,2.500\nb,3.000,4.000\na,5.250,6.000\n")
+            a, b = table1.read_corners_csv(path)
+        np.testing.assert_array_equal(a, [[1, 2.5], [5.25, 6]])
+        np.testing.assert_array_equal(b, [[3, 4]])
+
+
 class SeedSpreadTest(unittest.TestCase):
     def test_totals_per_seed_and_range(self):
         sift = [5, 0, 10]

@@ -1,7 +1,10 @@
 // loopbench-slam match and match-bench end to end: the files they write and what they print.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include "slam/io/image_io.h"
@@ -41,7 +44,7 @@ TEST(MatchCli, WritesMatchesCirclesAndAPictureAndPrintsTheTime) {
   const auto result = RunSlam("match " + (folder / "a.png").string() + " " + (folder / "b.png").string() +
                                   " --method corner --out " + (folder / "m.csv").string() + " --circles " +
                                   (folder / "c.csv").string() + " --viz " + (folder / "v.png").string() +
-                                  " --initial " + (folder / "i.csv").string(),
+                                  " --initial " + (folder / "i.csv").string() + " --corners " + (folder / "k.csv").string(),
                               folder);
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.out.find("matching time: "), std::string::npos) << result.out;
@@ -74,6 +77,24 @@ TEST(MatchCli, WritesMatchesCirclesAndAPictureAndPrintsTheTime) {
     ASSERT_EQ(std::sscanf(initial[k].c_str(), "%lf,%lf,%lf,%lf,%lf", &xa, &ya, &xb, &yb, &ncc), 5) << initial[k];
     EXPECT_GE(ncc, 0.5);
     EXPECT_LE(ncc, 1.0 + 1e-6);
+  }
+  // Both images' corners: the printed counts, and every candidate's corners among them.
+  const std::vector<std::string> corners = Lines(folder / "k.csv");
+  ASSERT_GE(corners.size(), 2u);
+  EXPECT_EQ(corners[0], "image,x,y");
+  std::set<std::string> corner_rows(corners.begin() + 1, corners.end());
+  const long count_a = std::count_if(corners.begin(), corners.end(), [](const std::string& r) { return r.rfind("a,", 0) == 0; });
+  const long count_b = std::count_if(corners.begin(), corners.end(), [](const std::string& r) { return r.rfind("b,", 0) == 0; });
+  EXPECT_EQ(count_a + count_b + 1, static_cast<long>(corners.size()));
+  EXPECT_NE(result.out.find(std::to_string(count_a) + "/" + std::to_string(count_b) + " corners"), std::string::npos) << result.out;
+  for (size_t k = 1; k < initial.size(); ++k) {
+    double xa, ya, xb, yb, ncc;
+    ASSERT_EQ(std::sscanf(initial[k].c_str(), "%lf,%lf,%lf,%lf,%lf", &xa, &ya, &xb, &yb, &ncc), 5) << initial[k];
+    char corner_a[64], corner_b[64];  // both files print 3 decimals
+    std::snprintf(corner_a, sizeof(corner_a), "a,%.3f,%.3f", xa, ya);
+    std::snprintf(corner_b, sizeof(corner_b), "b,%.3f,%.3f", xb, yb);
+    EXPECT_TRUE(corner_rows.count(corner_a)) << initial[k];
+    EXPECT_TRUE(corner_rows.count(corner_b)) << initial[k];
   }
 }
 
