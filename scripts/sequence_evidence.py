@@ -24,7 +24,9 @@ pass closed (loop.appearance.triangle_min_pairs: a sequence under the fraction i
 enough of its pairs are), and J for each accepted pair un-accepted because its pose jumps from
 every accepted neighbour of its sequence (loop.appearance.pose_jump_rows). --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
 --out folder of `loopbench-eval loops`) adds why each missed ground-truth revisit frame was
-missed, split by the view change to its easiest partner. Bad input: one line naming the file,
+missed, split by the view change to its easiest partner, and after each sequence's verdict the
+pose errors of its verified pairs against the ground truth (candidates.csv): whether a rejected
+sequence was a true revisit, or an accepted one a look-alike aligned one period off. Bad input: one line naming the file,
 exit 2.
 """
 import argparse
@@ -65,6 +67,7 @@ def load(folder):
         place = "candidates[%d]" % k
         index = take(c, cand_path, place, "sequence", "integer")
         take(c, cand_path, place, "query_frame", "integer")
+        take(c, cand_path, place, "match_frame", "integer")
         if not 0 <= index < len(sequences):
             raise InputError(cand_path, place + ".sequence",
                              "candidate of sequence %d; expected 0-%d (sequences.json)" % (index, len(sequences) - 1))
@@ -146,7 +149,39 @@ def read_gt_queries(path):
     return rows
 
 
-def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything):
+def read_pose_errors(path):
+    """(query_frame, match_frame) -> pose_error_m of every candidate with a pose in loopbench-eval
+    loops' candidates.csv (the query camera's distance from where the ground truth puts it). An
+    older eval's file without the column gives none."""
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as e:
+        raise InputError(path, "", "cannot read: %s; expected loopbench-eval loops' candidates.csv" % e.strerror)
+    errors = {}
+    for n, row in enumerate(rows, start=2):
+        text = row.get("pose_error_m") or ""
+        if not text:
+            continue
+        try:
+            errors[(int(row["query_frame"]), int(row["match_frame"]))] = float(text)
+        except (KeyError, TypeError, ValueError):
+            raise InputError(path, "line %d" % n, "expected integer query_frame, match_frame and a number pose_error_m")
+    return errors
+
+
+def pose_summary(pairs, pose_errors):
+    """The pose errors of a sequence's verified pairs: '  poses: median 0.12 m, 3 of 40 > 1 m', or ''.
+    A look-alike flag or a rejection says nothing of whether the sequence is true; its poses do."""
+    errors = sorted(pose_errors[(c["query_frame"], c["match_frame"])] for c in pairs
+                    if c["verified"] and (c["query_frame"], c["match_frame"]) in pose_errors)
+    if not errors:
+        return ""
+    median = errors[(len(errors) - 1) // 2]  # the lower middle value, as eval's median
+    return "  poses: median %.2f m, %d of %d > 1 m" % (median, sum(e > 1.0 for e in errors), len(errors))
+
+
+def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything, pose_errors=None):
     print("seq  query frames  match frames  p-value   confirms/tried  verdict")
     for index, sequence in enumerate(sequences):
         pairs = by_sequence.get(index, [])
@@ -155,7 +190,9 @@ def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything)
             continue
         (q0, m0), (q1, m1) = sequence["first"], sequence["last"]
         counts = "%d/%d" % (confirming, tried) if tried else "-"
-        print("%3d  %5d-%-6d  %5d-%-6d  %.1e  %14s  %s" % (index, q0, q1, m0, m1, sequence["p_value"], counts, why))
+        poses = pose_summary(pairs, pose_errors) if pose_errors else ""
+        print("%3d  %5d-%-6d  %5d-%-6d  %.1e  %14s  %s%s" % (index, q0, q1, m0, m1, sequence["p_value"], counts, why,
+                                                           poses))
         for label, part in (("", [c for c in pairs if not c["extension"]]),
                             ("extension: ", [c for c in pairs if c["extension"]])):
             pattern = "".join(letter(c) for c in part)
@@ -195,10 +232,11 @@ def main():
     try:
         sequences, by_sequence, min_pairs, min_fraction = load(args.appearance_out)
         queries = read_gt_queries(os.path.join(args.eval_out, "gt_queries.csv")) if args.eval_out else None
+        pose_errors = read_pose_errors(os.path.join(args.eval_out, "candidates.csv")) if args.eval_out else None
     except InputError as e:
         print("sequence_evidence.py: %s" % e, file=sys.stderr)
         return EXIT_INPUT
-    print_sequences(sequences, by_sequence, min_pairs, min_fraction, args.all)
+    print_sequences(sequences, by_sequence, min_pairs, min_fraction, args.all, pose_errors)
     if queries is not None:
         print_misses(queries, by_sequence)
     return 0

@@ -62,6 +62,22 @@ class SequenceEvidenceTest(unittest.TestCase):
             for frame, accepted, view in [(100, 1, "near"), (110, 0, "near"), (300, 0, "moderate"),
                                           (305, 0, "moderate"), (600, 0, "far"), (900, 0, "far")]:
                 writer.writerow([frame, 0, 0.5, 1, 0, accepted, 0, 1.0, 10.0, view])
+        # Pose errors as eval writes them: sequence 0's verified pairs right (0.1-0.3 m, one 2 m
+        # off), the look-alike's all 3-4 m off; the failed pair has no pose (empty fields).
+        self.pose_errors = {(100, 10): 0.1, (105, 15): 0.3, (115, 25): 2.0, (120, 30): 0.2, (125, 35): 0.25,
+                            (500, 250): 3.0, (505, 255): 3.5, (510, 260): 4.0, (515, 265): 3.2}
+        self.write_candidates_csv(self.pose_errors)
+
+    def write_candidates_csv(self, pose_errors, extra_row=None):
+        with open(os.path.join(self.out, "eval", "candidates.csv"), "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["query_frame", "match_frame", "detector", "score", "verified", "accepted", "inliers",
+                             "correct", "overlap", "pose_error_m", "pose_error_deg", "continuous_view"])
+            writer.writerow([110, 20, "sequence", 1, 0, 0, 0, 1, 0.8, "", "", 0])
+            for (q, m), error in pose_errors.items():
+                writer.writerow([q, m, "sequence", 1, 1, 1, 30, 1, 0.8, "%.4f" % error, "1.0", 0])
+            if extra_row:
+                writer.writerow(extra_row)
 
     def tearDown(self):
         self.tmp.cleanup()
@@ -149,6 +165,23 @@ class SequenceEvidenceTest(unittest.TestCase):
         self.assertEqual(table[("moderate", "unverified: too few essential-matrix inliers")], 1)  # 305
         self.assertEqual(table[("far", "not significant")], 1)  # frame 600
         self.assertEqual(table[("far", "no candidate")], 1)  # frame 900
+
+    def test_pose_errors_of_each_sequence(self):
+        result = self.run_script("--eval", os.path.join(self.out, "eval"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = {int(line.split()[0]): line for line in result.stdout.splitlines() if line[:3].strip().isdigit()}
+        # Sequence 0: its 5 verified pairs (4 own, 1 extension): 0.1, 0.2, 0.25, 0.3, 2.0 -> median 0.25.
+        self.assertTrue(lines[0].endswith("accepted  poses: median 0.25 m, 1 of 5 > 1 m"), lines[0])
+        self.assertTrue(lines[3].endswith("look-alike  poses: median 3.20 m, 4 of 4 > 1 m"), lines[3])
+        self.assertNotIn("poses:", lines[1])  # no pose errors for its pairs
+        # Without --eval there are none.
+        self.assertNotIn("poses:", self.run_script().stdout)
+        # A malformed error names the file and the line; nothing is printed.
+        self.write_candidates_csv(self.pose_errors, [130, 40, "sequence", 1, 1, 1, 30, 1, 0.8, "far", "1.0", 0])
+        bad = self.run_script("--eval", os.path.join(self.out, "eval"))
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("candidates.csv: line 12", bad.stderr)
+        self.assertEqual(bad.stdout, "")
 
     def test_bad_input_is_one_line_and_exit_2(self):
         with open(os.path.join(self.out, "appearance_candidates.json"), "w") as f:
