@@ -267,10 +267,11 @@ def pick_table_pairs(rows, count, rng):
 
 
 # ---- running the matchers ----------------------------------------------------------------------
-def run_match(tools, method, image_a, image_b, out_csv, overrides, repeat):
+def run_match(tools, method, image_a, image_b, out_csv, overrides, repeat, outputs=()):
+    """outputs: more of match's output options (--initial FILE, --corners FILE, ...)."""
     method, extra = VARIANTS.get(method, (method, []))
     cmd = [os.path.join(tools, "slam", "loopbench-slam"), "match", image_a, image_b, "--method", method,
-           "--out", out_csv, "--repeat", str(repeat)]
+           "--out", out_csv, "--repeat", str(repeat)] + list(outputs)
     for o in list(overrides) + extra:
         cmd += ["--set", o]
     text = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
@@ -340,22 +341,26 @@ def read_corners_csv(path):
     return np.array(a).reshape(-1, 2), np.array(b).reshape(-1, 2)
 
 
-def run_diagnosis(args, out_dir, table_rows, results):
-    """diagnose() on every Table I pair: the corner matcher once more, with its corners and step 1's
-    candidates written out."""
+def diagnosis_stem(out_dir, scene, r):
+    """Where the corner matcher's run on a pair leaves its corners and step 1's candidates (--diagnose)."""
+    return os.path.join(out_dir, "%s_%06d_%06d_diagnosis" % (scene, r["i"], r["j"]))
+
+
+def diagnosis_outputs(out_dir, scene, r):
+    stem = diagnosis_stem(out_dir, scene, r)
+    return ["--initial", stem + "_initial.csv", "--corners", stem + "_corners.csv"]
+
+
+def run_diagnosis(table_rows, out_dir, results):
+    """diagnose() on every Table I pair, from the corners and step 1's candidates that the Table I
+    run of the corner matcher wrote (diagnosis_outputs)."""
     rows = []
     print("\ndiagnosis of the corner matcher (eps 2 px): corners of i whose true image is in j (visible), with a "
           "corner of j there (repeatable); step 1's NCC candidates that are right; the final correct matches")
     print("%-9s %5s %5s %11s %8s %11s %15s %9s" % ("scene", "i", "j", "corners i/j", "visible", "repeatable",
                                                    "initial right", "correct"))
     for scene, ds, r in table_rows:
-        stem = os.path.join(out_dir, "%s_%06d_%06d_diagnosis" % (scene, r["i"], r["j"]))
-        cmd = [os.path.join(args.build, "slam", "loopbench-slam"), "match", ds.left(r["i"]), ds.left(r["j"]),
-               "--method", "corner", "--out", stem + "_matches.csv", "--initial", stem + "_initial.csv",
-               "--corners", stem + "_corners.csv"]
-        for o in args.overrides:
-            cmd += ["--set", o]
-        subprocess.run(cmd, check=True, capture_output=True, text=True)
+        stem = diagnosis_stem(out_dir, scene, r)
         corners_a, corners_b = read_corners_csv(stem + "_corners.csv")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # no candidates: a header only
@@ -447,7 +452,7 @@ def main():
     parser.add_argument("--no-bench", action="store_true", help="skip the one-process timing of corner vs SIFT")
     parser.add_argument("--diagnose", action="store_true",
                         help="per pair, where the corner matcher loses it: visible and repeatable corners, right NCC "
-                             "candidates (table1.json: diagnosis)")
+                             "candidates (table1.json: diagnosis; the Table I run writes them)")
     parser.add_argument("--matcher-seeds", default="",
                         help="comma-separated loop.corner.seed values: the corner matcher's totals per seed and their range")
     args = parser.parse_args()
@@ -465,14 +470,16 @@ def main():
     table_rows, sweep_rows = select_pairs(args, rng)
     results = {}
 
-    def evaluate(scene, ds, r):
+    def evaluate(scene, ds, r, diagnose=False):
         key = (scene, r["i"], r["j"])
         if key in results:
             return results[key]
         out = {}
         for method in methods:
             csv = os.path.join(out_dir, "%s_%06d_%06d_%s.csv" % (scene, r["i"], r["j"], method))
-            matches, ms = run_match(args.build, method, ds.left(r["i"]), ds.left(r["j"]), csv, args.overrides, args.repeat)
+            outputs = diagnosis_outputs(out_dir, scene, r) if diagnose and method == "corner" else ()
+            matches, ms = run_match(args.build, method, ds.left(r["i"]), ds.left(r["j"]), csv, args.overrides,
+                                    args.repeat, outputs)
             out[method] = {"errors": score(ds, r["i"], r["j"], matches), "ms": ms}
         results[key] = out
         return out
@@ -481,7 +488,7 @@ def main():
     print("%-9s %5s %5s %6s %6s  %s" % ("scene", "i", "j", "yaw", "scale", "  ".join("%-22s" % m for m in methods)))
     per_pair_wins = 0
     for scene, ds, r in table_rows:
-        out = evaluate(scene, ds, r)
+        out = evaluate(scene, ds, r, diagnose=args.diagnose)
         cells = []
         for m in methods:
             e = out[m]["errors"]
@@ -511,7 +518,7 @@ def main():
             print("one process (match-bench, median of %d): corner %.2f ms, sift %.2f ms per pair; ratio %.3f"
                   % (args.repeat, bench["corner_ms"], bench["sift_ms"], bench["ratio"]))
     if args.diagnose and "corner" in methods:
-        summary["diagnosis"] = run_diagnosis(args, out_dir, table_rows, results)
+        summary["diagnosis"] = run_diagnosis(table_rows, out_dir, results)
     seeds = [int(x) for x in args.matcher_seeds.split(",") if x.strip()]
     if seeds and "corner" in methods and "sift" in methods:
         sift_correct = [int((results[(sc, r["i"], r["j"])]["sift"]["errors"] <= 2).sum()) for sc, _, r in table_rows]
