@@ -6,12 +6,17 @@
 // recall over the same frames compares the two.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "slam/io/dataset.h"
 
 namespace loopbench::eval {
+
+// The dataset frame of each groundtruth.txt stamp (nanoseconds).
+std::map<std::int64_t, int> FrameOfStamp(const io::Dataset& dataset);
 
 // The frame of each pose of the TUM file `frames_file`, by its timestamp among the dataset's
 // groundtruth.txt stamps (exact, in nanoseconds). InputError naming the file and the stamp for a

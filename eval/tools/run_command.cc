@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "eval/loops/query_frames_file.h"
 #include "eval/plots/evaluation_plots.h"
 #include "eval/tools/loops_command.h"
 #include "eval/tools/output_folder.h"
@@ -210,8 +211,7 @@ nlohmann::json RunRun(const RunCommandArgs& args, const RunOptions& options) {
                      "nothing to evaluate; expected a run folder with trajectory.txt, trajectory_closed.txt or loops.json");
   }
   const Trajectory ref = ReadTrajectory(args.dataset / "groundtruth.txt", TrajectoryFormat::kTum);
-  std::map<std::int64_t, int> frame_of_stamp;
-  for (std::size_t k = 0; k < ref.size(); ++k) frame_of_stamp[ref.stamps_ns[k]] = static_cast<int>(k);
+  const std::map<std::int64_t, int> frame_of_stamp = FrameOfStamp(dataset);  // ref's stamps: the same file
 
   nlohmann::json metrics;
   metrics["files"] = {{"dataset", args.dataset.string()}, {"run", args.run_dir.string()}};
