@@ -133,12 +133,17 @@ def miss_reason(candidates):
     return "unverified: " + messages.most_common(1)[0][0]
 
 
-def read_gt_queries(path):
+def read_eval_csv(path):
+    """The rows of one of loopbench-eval loops' CSV files as dicts; InputError when unreadable."""
     try:
         with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
+            return list(csv.DictReader(f))
     except OSError as e:
-        raise InputError(path, "", "cannot read: %s; expected loopbench-eval loops' gt_queries.csv" % e.strerror)
+        raise InputError(path, "", "cannot read: %s; expected loopbench-eval loops' %s" % (e.strerror, os.path.basename(path)))
+
+
+def read_gt_queries(path):
+    rows = read_eval_csv(path)
     for n, row in enumerate(rows, start=2):
         try:
             row["frame"] = int(row["frame"])
@@ -153,13 +158,8 @@ def read_pose_errors(path):
     """(query_frame, match_frame) -> pose_error_m of every candidate with a pose in loopbench-eval
     loops' candidates.csv (the query camera's distance from where the ground truth puts it). An
     older eval's file without the column gives none."""
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        raise InputError(path, "", "cannot read: %s; expected loopbench-eval loops' candidates.csv" % e.strerror)
     errors = {}
-    for n, row in enumerate(rows, start=2):
+    for n, row in enumerate(read_eval_csv(path), start=2):
         text = row.get("pose_error_m") or ""
         if not text:
             continue
