@@ -426,4 +426,13 @@ LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, c
   return guided;
 }
 
+LoopGeometryResult EstimateGuidedLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,
+                                              const StereoFeatures& query, const geometry::Rigid3d& hypothesis_query_from_match,
+                                              const LoopGeometryOptions& options) {
+  LoopGeometryResult guided =
+      EstimateFromPairs(camera, match, query, GuidedMatches(camera, match, query, hypothesis_query_from_match, options), options);
+  guided.guided = true;
+  return guided;
+}
+
 }  // namespace loopbench::loop

@@ -153,4 +153,11 @@ LoopGeometryResult EstimateStereoLoopGeometry(const geometry::PinholeCamera& cam
 LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,
                                         const StereoFeatures& query, const LoopGeometryOptions& options);
 
+// The core on the guided pairs (slam/loop/guided_loop_matches.h) of a pose hypothesis from
+// elsewhere (a neighbouring pair's loop pose carried over by each traversal's own motion, say);
+// every count and test as the core's. guided = true.
+LoopGeometryResult EstimateGuidedLoopGeometry(const geometry::PinholeCamera& camera, const StereoFeatures& match,
+                                              const StereoFeatures& query, const geometry::Rigid3d& hypothesis_query_from_match,
+                                              const LoopGeometryOptions& options);
+
 }  // namespace loopbench::loop

@@ -5,6 +5,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 #include <tbb/parallel_for.h>
@@ -15,6 +16,7 @@
 #include "slam/io/trajectory_io.h"
 #include "slam/loop/detector_frames.h"
 #include "slam/loop/frame_cache.h"
+#include "slam/loop/neighbour_guided.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/tfidf.h"
 #include "slam/loop/triangle_confirmation.h"
@@ -440,6 +442,26 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   LoopGeometryOptions pair_geometry = options.geometry;
   pair_geometry.min_essential_inliers = std::min(options.geometry.min_essential_inliers, options.confirmed_min_essential_inliers);
   pair_geometry.min_aligned_inliers = std::min(options.geometry.min_aligned_inliers, options.confirmed_min_aligned_inliers);
+  // The tests of a verified pair's pose after the geometry (view overlap, near_revisit_s): a
+  // failure clears verified and sets the message.
+  auto test_pose = [&](AppearanceCandidate& c) {
+    const double apart_s = (c.query_frame - c.match_frame) / images.frame_rate_hz();
+    if (c.verified && options.min_view_overlap > 0) {
+      const GridDepth& query_grid = grid_depths.Get(c.query_frame);
+      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, images.rig().camera, c.query_from_match.Inverse(),
+                                                               options.view_overlap, &grid_depths.Get(c.match_frame));
+      c.view_overlap = overlap.overlap;
+      if (overlap.overlap < options.min_view_overlap) {
+        c.verified = false;
+        c.message = "view overlap below min_view_overlap";
+      }
+    }
+    if (c.verified && apart_s < options.near_revisit_s && c.query_from_match.translation.norm() <= options.near_min_displacement_m) {
+      c.verified = false;
+      c.near_neighbour = true;
+      c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
+    }
+  };
   auto verify = [&](AppearanceCandidate& c) {
     const double apart_s = (c.query_frame - c.match_frame) / images.frame_rate_hz();
     if (apart_s <= options.min_time_apart_s) {
@@ -470,21 +492,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       }
       corner_message = corner.message;
     }
-    if (c.verified && options.min_view_overlap > 0) {
-      const GridDepth& query_grid = grid_depths.Get(c.query_frame);
-      const ViewOverlapEstimate overlap = OverlapFromGridDepth(query_grid, images.rig().camera, c.query_from_match.Inverse(),
-                                                               options.view_overlap, &grid_depths.Get(c.match_frame));
-      c.view_overlap = overlap.overlap;
-      if (overlap.overlap < options.min_view_overlap) {
-        c.verified = false;
-        c.message = "view overlap below min_view_overlap";
-      }
-    }
-    if (c.verified && apart_s < options.near_revisit_s && c.query_from_match.translation.norm() <= options.near_min_displacement_m) {
-      c.verified = false;
-      c.near_neighbour = true;
-      c.message = "closer than near_revisit_s in time and near_min_displacement_m in space: a neighbour, not a return";
-    }
+    test_pose(c);
     // The counts only gate the same computation, so the geometry's own verdict follows from them.
     // Guided pairs, like corner poses, never confirm: on a look-alike place (the office's exit
     // room, built from the office's textures) they verify pairs that the ratio test cannot, which
@@ -599,6 +607,65 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
   }
   AcceptTriangleConfirmed(verified_pair, evidence, geometry_run, options, &accepted_sequence, &result);
   arena.execute([&] { ExtendAcceptedSequences(accepted_sequence, verify, options, &result); });
+  // SequenceDetectorOptions::neighbour_guided_pairs. Each retry reads its lender (which confirms,
+  // and no retry does) and writes only its own candidate, so all run at once.
+  const std::vector<NeighbourGuidedRetry> retries = SelectNeighbourGuidedRetries(
+      result.candidates, accepted_sequence, options.neighbour_guided_pairs, options.min_view_overlap);
+  LoopGeometryOptions retry_geometry = pair_geometry;
+  retry_geometry.guided_radius_px = options.neighbour_guided_radius_px;
+  pairs_total += static_cast<int>(retries.size());
+  auto retry = [&](const NeighbourGuidedRetry& r) {
+    AppearanceCandidate& c = *r.candidate;
+    const AppearanceCandidate& lender = *r.lender;
+    // `to_from_from`: one traversal's motion between two of its frames (identity for one frame).
+    auto motion = [&](int from, int to) -> std::optional<geometry::Rigid3d> {
+      if (from == to) return geometry::Rigid3d::Identity();
+      const LoopGeometryResult g = EstimateLoopGeometry(images.rig().camera, features.Get(from), features.Get(to), pair_geometry);
+      if (!g.success) return std::nullopt;
+      return g.query_from_match;
+    };
+    const std::optional<geometry::Rigid3d> query_from_lender_query = motion(lender.query_frame, c.query_frame);
+    const std::optional<geometry::Rigid3d> lender_match_from_match = motion(c.match_frame, lender.match_frame);
+    const std::string before = c.message;
+    if (!query_from_lender_query || !lender_match_from_match) {
+      c.message = before + "; neighbour-guided: no motion between its frames and its lender's";
+      report("geometry", &pairs_done, pairs_total);
+      return;
+    }
+    const LoopGeometryResult g = EstimateGuidedLoopGeometry(
+        images.rig().camera, features.Get(c.match_frame), features.Get(c.query_frame),
+        CarryLoopPose(*query_from_lender_query, lender.query_from_match, *lender_match_from_match), retry_geometry);
+    AppearanceCandidate trial = c;
+    trial.query_from_match = g.query_from_match;
+    if (!g.success) {
+      c.message = before + "; neighbour-guided: " + g.message;
+    } else if (!PosesAgree(trial, lender, r.positions, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
+      c.message = before + "; neighbour-guided: its pose disagrees with its lender's";
+    } else {
+      trial.verified = true;
+      trial.message.clear();
+      test_pose(trial);
+      if (!trial.verified) {
+        c.view_overlap = trial.view_overlap;
+        c.message = before + "; neighbour-guided: " + trial.message;
+      } else {
+        c = trial;
+        c.verified = c.accepted = c.guided = c.neighbour_guided = true;
+        c.confirms = c.corner_pose = false;
+        c.stereo_only = g.stereo_only;
+        c.inliers = g.aligned_inliers;
+        c.matches = g.matches;
+        c.essential_inliers = g.essential_inliers;
+        c.rms_m = g.rms_m;
+        c.rotation_disagreement_deg = g.rotation_disagreement_deg;
+        c.message = g.message + " (neighbour-guided)";
+      }
+    }
+    report("geometry", &pairs_done, pairs_total);
+  };
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, retries.size(), [&](std::size_t k) { retry(retries[k]); });
+  });
   RejectPoseJumps(options, &result);
   return result;
 }
@@ -627,6 +694,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"corner_pose", c.corner_pose},
                           {"guided", c.guided},
                           {"extension", c.extension},
+                          {"neighbour_guided", c.neighbour_guided},
                           {"triangle", c.triangle},
                           {"pose_jump", c.pose_jump},
                           {"message", c.message}});

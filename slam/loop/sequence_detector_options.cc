@@ -31,6 +31,8 @@ void SequenceDetectorOptions::Check() const {
   if (!(neighbour_agreement_m > 0)) fail("neighbour_agreement_m", "expected a distance > 0");
   if (!(neighbour_agreement_deg > 0)) fail("neighbour_agreement_deg", "expected an angle > 0");
   if (extend_pairs < 0) fail("extend_pairs", "expected an integer >= 0");
+  if (neighbour_guided_pairs < 0) fail("neighbour_guided_pairs", "expected an integer >= 0");
+  if (!(neighbour_guided_radius_px > 0)) fail("neighbour_guided_radius_px", "expected a distance > 0");
   if (extend_max_gap < 0) fail("extend_max_gap", "expected an integer >= 0");
   if (triangle_min_pairs < 0) fail("triangle_min_pairs", "expected an integer >= 0");
   if (triangle_rows < 0) fail("triangle_rows", "expected an integer >= 0");
@@ -75,6 +77,8 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("corner_pose_neighbour_pairs", &o.corner_pose_neighbour_pairs);
   fields.Read("extend_pairs", &o.extend_pairs);
   fields.Read("extend_max_gap", &o.extend_max_gap);
+  fields.Read("neighbour_guided_pairs", &o.neighbour_guided_pairs);
+  fields.Read("neighbour_guided_radius_px", &o.neighbour_guided_radius_px);
   fields.Read("triangle_min_pairs", &o.triangle_min_pairs);
   fields.Read("triangle_rows", &o.triangle_rows);
   fields.Read("triangle_agreement_m", &o.triangle_agreement_m);
@@ -118,6 +122,8 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"corner_pose_neighbour_pairs", o.corner_pose_neighbour_pairs},
           {"extend_pairs", o.extend_pairs},
           {"extend_max_gap", o.extend_max_gap},
+          {"neighbour_guided_pairs", o.neighbour_guided_pairs},
+          {"neighbour_guided_radius_px", o.neighbour_guided_radius_px},
           {"triangle_min_pairs", o.triangle_min_pairs},
           {"triangle_rows", o.triangle_rows},
           {"triangle_agreement_m", o.triangle_agreement_m},

@@ -116,6 +116,31 @@ TEST(LoopGeometry, GuidedPairsVerifyWhereTheRatioTestKeepsTooFew) {
   EXPECT_LT(geometry::RotationAngleRad(guided.query_from_match.rotation.conjugate() * kRevisit.rotation), 1e-3);
 }
 
+TEST(LoopGeometry, AGivenHypothesisGuidesWhereThePairsOwnMatchesCannotStart) {
+  TwoViews views = MakeTwoViews(kRevisit);
+  // Every descriptor in a group of siblings: the ratio test keeps nothing, so the pair's own
+  // relaxed hypothesis (EstimateLoopGeometry's guided step) has nothing to start from.
+  for (int k = 0; k < kUnique; ++k) {
+    views.match.sift.descriptors.row(k + kUnique).copyTo(views.match.sift.descriptors.row(k));
+    views.query.sift.descriptors.row(k + kUnique).copyTo(views.query.sift.descriptors.row(k));
+  }
+  const LoopGeometryResult own = EstimateLoopGeometry(views.camera, views.match, views.query, GuidedOptions());
+  ASSERT_FALSE(own.success);
+  // A neighbour's pose carried over is a few centimetres and a degree off.
+  const geometry::Rigid3d near(
+      kRevisit.rotation * Eigen::Quaterniond(Eigen::AngleAxisd(1.0 * M_PI / 180, Eigen::Vector3d::UnitY())),
+      kRevisit.translation + Eigen::Vector3d(0.05, 0, 0.05));
+  const LoopGeometryResult lent = EstimateGuidedLoopGeometry(views.camera, views.match, views.query, near, GuidedOptions());
+  ASSERT_TRUE(lent.success) << lent.message;
+  EXPECT_TRUE(lent.guided);
+  EXPECT_GE(lent.matches, 150);
+  EXPECT_LT((lent.query_from_match.translation - kRevisit.translation).norm(), 0.01);
+  EXPECT_LT(geometry::RotationAngleRad(lent.query_from_match.rotation.conjugate() * kRevisit.rotation), 1e-3);
+  // A hypothesis a metre off pairs features with their look-alike siblings, if any: no geometry.
+  const geometry::Rigid3d far(kRevisit.rotation, kRevisit.translation + Eigen::Vector3d(1.0, 0, 0));
+  EXPECT_FALSE(EstimateGuidedLoopGeometry(views.camera, views.match, views.query, far, GuidedOptions()).success);
+}
+
 TEST(LoopGeometryOptions, GuidedFieldsAreChecked) {
   LoopGeometryOptions options;
   options.guided_radius_px = -1;
