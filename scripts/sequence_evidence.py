@@ -16,6 +16,7 @@ APPEARANCE_OUT is the --out folder of `loopbench-slam appearance` (its sequences
 appearance_candidates.json and config.json). A pair is drawn as
   C  confirms its sequence (verified with the geometry's own counts)
   v  verified with the lower counts of a confirmed sequence only (confirmed_min_*)
+  g  verified on a second try from a neighbouring pair's pose (loop.appearance.neighbour_guided_pairs)
   n  a temporal neighbour (near_revisit_s, min_time_apart_s): counts neither way
   .  tried and not verified
   _  not tried (verify_step)
@@ -77,6 +78,8 @@ def load(folder):
         c["triangle"] = Fields(c, place, cand_path).take("triangle", "bool", default=False)
         # Written since the pose-jump test (loop.appearance.pose_jump_rows); absent in older outputs.
         c["pose_jump"] = Fields(c, place, cand_path).take("pose_jump", "bool", default=False)
+        # Written since the neighbour-guided retries (loop.appearance.neighbour_guided_pairs).
+        c["neighbour_guided"] = Fields(c, place, cand_path).take("neighbour_guided", "bool", default=False)
         take(c, cand_path, place, "message", "string")
         by_sequence[index].append(c)
     return sequences, by_sequence, min_pairs, min_fraction
@@ -89,6 +92,8 @@ def letter(c):
         return "n"
     if c["confirms"]:
         return "C"
+    if c["verified"] and c["neighbour_guided"]:
+        return "g"
     if c["verified"]:
         return "v"
     return "."

@@ -613,6 +613,9 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       result.candidates, accepted_sequence, options.neighbour_guided_pairs, options.min_view_overlap);
   LoopGeometryOptions retry_geometry = pair_geometry;
   retry_geometry.guided_radius_px = options.neighbour_guided_radius_px;
+  // The 5-point geometry only: the stereo fallback's 3-point RANSAC over pairs chosen near a
+  // prediction found poses 20 deg from it (the office's frame 1280 against 245, 2.2 m off).
+  retry_geometry.stereo_fallback_hypotheses = 0;
   pairs_total += static_cast<int>(retries.size());
   auto retry = [&](const NeighbourGuidedRetry& r) {
     AppearanceCandidate& c = *r.candidate;
@@ -632,15 +635,18 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       report("geometry", &pairs_done, pairs_total);
       return;
     }
-    const LoopGeometryResult g = EstimateGuidedLoopGeometry(
-        images.rig().camera, features.Get(c.match_frame), features.Get(c.query_frame),
-        CarryLoopPose(*query_from_lender_query, lender.query_from_match, *lender_match_from_match), retry_geometry);
+    AppearanceCandidate predicted = c;
+    predicted.query_from_match = CarryLoopPose(*query_from_lender_query, lender.query_from_match, *lender_match_from_match);
+    const LoopGeometryResult g = EstimateGuidedLoopGeometry(images.rig().camera, features.Get(c.match_frame),
+                                                            features.Get(c.query_frame), predicted.query_from_match, retry_geometry);
     AppearanceCandidate trial = c;
     trial.query_from_match = g.query_from_match;
     if (!g.success) {
       c.message = before + "; neighbour-guided: " + g.message;
-    } else if (!PosesAgree(trial, lender, r.positions, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
-      c.message = before + "; neighbour-guided: its pose disagrees with its lender's";
+    } else if (!PosesAgree(trial, predicted, r.positions, options.neighbour_agreement_m, options.neighbour_agreement_deg)) {
+      // Against the carried pose, not the lender's own: where a traversal turns, the loop pose's
+      // rotation changes by more than neighbour_agreement_deg in a few positions.
+      c.message = before + "; neighbour-guided: its pose disagrees with the one its lender predicts";
     } else {
       trial.verified = true;
       trial.message.clear();

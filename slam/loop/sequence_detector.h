@@ -156,21 +156,26 @@ struct SequenceDetectorOptions {
   // neighbour_guided_pairs positions away along the sequence that confirmed it lends its loop
   // pose: carried to this pair's frames by each traversal's own motion between the two pairs'
   // frames (the geometry between frames of one traversal), it predicts where the match frame's
-  // features land, and the geometry runs again on the guided pairs of that prediction
-  // (LoopGeometryOptions::guided_radius_px), with the counts of a confirmed sequence. The pose must
-  // agree with the lender's (neighbour_agreement_m per position, neighbour_agreement_deg) and pass
-  // every test after the geometry (view overlap, near_revisit_s); such a pair never confirms.
+  // features land, and the 5-point geometry runs again on the guided pairs of that prediction
+  // (neighbour_guided_radius_px), with the counts of a confirmed sequence and without the stereo
+  // fallback (whose 3-point RANSAC over such pairs found an office pose 21 deg from the
+  // prediction, 2.2 m off). The pose must agree with the prediction (neighbour_agreement_m per
+  // position, neighbour_agreement_deg; not with the lender's own pose, whose rotation changes
+  // faster than that where a traversal turns) and pass every test after the geometry (view
+  // overlap, near_revisit_s); such a pair never confirms, so no retry lends to another.
   // Why: inside a true sequence the ratio test fails where the view change grows (the lobby's
   // 30 deg yaw offsets: 9-11 essential inliers at frames 1555-1580 against 300-330, eval overlap
   // 0.75-0.91), and a pair's own relaxed pose, which the guided matching starts from otherwise,
   // needs 6 inliers that such a pair does not have. Measured at 320x240 (recall at precision
-  // 1.0, off -> on): lobby 4 spp 0.839 -> 0.851 (1 spp 0.749 -> 0.769), office 0.859 and 0.822
-  // unchanged (5 and 3 more pairs, pose errors 0.02-0.47 m), twin_corridors 0.891, no false loop;
-  // 3 or 6 positions the same, 1 gave the lobby 0.843. 0 = off.
+  // 1.0, off -> on): lobby 4 spp 0.839 -> 0.855 (218 of 255; 1 spp 0.749 -> 0.765), office 4 spp
+  // 0.859 unchanged (11 more pairs) and 1 spp 0.822 -> 0.826, twin_corridors 0.891 with no false
+  // loop. A retried pose is as good as its lender's: the lobby's two retries 1.6 and 1.9 m off
+  // had lenders 1.5 and 1.7 m off. 3 or 6 positions the same, 1 gave the lobby 0.843. 0 = off.
   int neighbour_guided_pairs = 3;
   // The guided matching's radius for those retries (px; LoopGeometryOptions::guided_radius_px is
   // the radius around a pair's own hypothesis). The carried pose is off by both motions'
-  // errors: on the 4-spp lobby 5 px gave 0.839, 10 px 0.847, 16 px 0.851, 25 px 0.847.
+  // errors: on the 4-spp lobby (agreement with the lender, stereo fallback on) 5 px gave 0.839,
+  // 10 px 0.847, 16 px 0.851, 25 px 0.847.
   double neighbour_guided_radius_px = 16;
   // A significant sequence that its own pairs do not confirm (under min_verified_fraction, with
   // at least min_verified_pairs confirming) is accepted when at least triangle_min_pairs of its

@@ -131,6 +131,24 @@ class SequenceEvidenceTest(unittest.TestCase):
         self.assertEqual(bad.returncode, 2)
         self.assertIn("triangle", bad.stderr)
 
+    def test_a_neighbour_guided_pair(self):
+        # Sequence 0's failed pair (frame 110) verified on a second try from its neighbour's pose.
+        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
+            pairs = json.load(f)["candidates"]
+        retried = next(c for c in pairs if c["sequence"] == 0 and c["query_frame"] == 110)
+        retried.update(verified=True, accepted=True, neighbour_guided=True, message="ok (neighbour-guided)")
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        result = self.run_script()
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        self.assertIn("     CCgCC", lines)
+        self.assertEqual(lines[lines.index("     CCgCC") + 1], "     AAAAA")
+        retried["neighbour_guided"] = 1
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        bad = self.run_script()
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("neighbour_guided", bad.stderr)
+
     def test_a_pose_jump(self):
         # Sequence 0's fourth pair (frame 115) verified but un-accepted: its pose jumps from its
         # neighbours' (loop.appearance.pose_jump_rows). It is drawn J and is the missed frame's reason.

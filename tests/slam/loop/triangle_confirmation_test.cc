@@ -130,7 +130,9 @@ TEST(AcceptTriangleConfirmed, AcceptsAWeakSequenceThatAThirdPassCloses) {
     AcceptTriangleConfirmed(verified_pair, evidence, std::vector<bool>(5, true), options, &flags, &again);
     EXPECT_FALSE(flags[2]) << min_pairs;
     for (const AppearanceCandidate& c : again.candidates) {
-      if (c.sequence == 2) EXPECT_FALSE(c.accepted) << min_pairs;
+      if (c.sequence == 2) {
+        EXPECT_FALSE(c.accepted) << min_pairs;
+      }
     }
   }
 }
