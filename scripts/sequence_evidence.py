@@ -23,7 +23,8 @@ appearance_candidates.json and config.json). A pair is drawn as
 and, below, A for each pair that was accepted as a loop, T for each confirming pair that a third
 pass closed (loop.appearance.triangle_min_pairs: a sequence under the fraction is accepted when
 enough of its pairs are), and J for each accepted pair un-accepted because its pose jumps from
-every accepted neighbour of its sequence (loop.appearance.pose_jump_rows). --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
+every accepted neighbour of its sequence (loop.appearance.pose_jump_rows), I for each one un-accepted
+because its island of the sequence lacks evidence of its own (loop.appearance.island_gap_pairs). --all also lists the sequences that are not significant (they have no geometry). --eval EVAL_OUT (the
 --out folder of `loopbench-eval loops`) adds why each missed ground-truth revisit frame was
 missed, split by the view change to its easiest partner, and after each sequence's verdict the
 pose errors of its verified pairs against the ground truth (candidates.csv): whether a rejected
@@ -78,6 +79,8 @@ def load(folder):
         c["triangle"] = Fields(c, place, cand_path).take("triangle", "bool", default=False)
         # Written since the pose-jump test (loop.appearance.pose_jump_rows); absent in older outputs.
         c["pose_jump"] = Fields(c, place, cand_path).take("pose_jump", "bool", default=False)
+        # Written since the island test (loop.appearance.island_gap_pairs).
+        c["unconfirmed_island"] = Fields(c, place, cand_path).take("unconfirmed_island", "bool", default=False)
         # Written since the neighbour-guided retries (loop.appearance.neighbour_guided_pairs).
         c["neighbour_guided"] = Fields(c, place, cand_path).take("neighbour_guided", "bool", default=False)
         take(c, cand_path, place, "message", "string")
@@ -127,6 +130,8 @@ def miss_reason(candidates):
         return "no candidate"
     if any(c["pose_jump"] for c in candidates):
         return "verified, pose jumps from its neighbours'"
+    if any(c["unconfirmed_island"] for c in candidates):
+        return "verified, in an island of its sequence without evidence of its own"
     if any(c["verified"] and not c["accepted"] for c in candidates):
         return "verified, sequence not accepted"
     significant = [c for c in candidates if c["significant"]]
@@ -210,6 +215,8 @@ def print_sequences(sequences, by_sequence, min_pairs, min_fraction, everything,
                 print("     " + " " * len(label) + "".join("T" if c["triangle"] else " " for c in part).rstrip())
             if any(c["pose_jump"] for c in part):
                 print("     " + " " * len(label) + "".join("J" if c["pose_jump"] else " " for c in part).rstrip())
+            if any(c["unconfirmed_island"] for c in part):
+                print("     " + " " * len(label) + "".join("I" if c["unconfirmed_island"] else " " for c in part).rstrip())
 
 
 def print_misses(queries, by_sequence):

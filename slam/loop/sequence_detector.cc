@@ -17,6 +17,7 @@
 #include "slam/loop/detector_frames.h"
 #include "slam/loop/frame_cache.h"
 #include "slam/loop/neighbour_guided.h"
+#include "slam/loop/sequence_islands.h"
 #include "slam/loop/similarity_matrix.h"
 #include "slam/loop/tfidf.h"
 #include "slam/loop/triangle_confirmation.h"
@@ -673,6 +674,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
     tbb::parallel_for(std::size_t{0}, retries.size(), [&](std::size_t k) { retry(retries[k]); });
   });
   RejectPoseJumps(options, &result);
+  RejectUnconfirmedIslands(options, &result);
   return result;
 }
 
@@ -703,6 +705,7 @@ nlohmann::json CandidateDiagnosticsJson(const SequenceDetectorResult& result) {
                           {"neighbour_guided", c.neighbour_guided},
                           {"triangle", c.triangle},
                           {"pose_jump", c.pose_jump},
+                          {"unconfirmed_island", c.unconfirmed_island},
                           {"message", c.message}});
   }
   return {{"candidates", candidates}};

@@ -218,6 +218,18 @@ struct SequenceDetectorOptions {
   // 0 = off.
   int pose_jump_rows = 2;
   double pose_jump_m = 0.5;
+  // Last, islands (slam/loop/sequence_islands.h): runs of an accepted sequence's pairs separated
+  // by at least island_gap_pairs consecutive pairs that failed the geometry. Every island but the
+  // one with the most confirming pairs must pass min_verified_pairs and min_verified_fraction on
+  // its own pairs, or its pairs are un-accepted (`unconfirmed_island`). Why: Smith-Waterman
+  // bridges gaps, so a streak of repeated structure next to a true revisit joins its sequence:
+  // the lobby's lap 2 start against lap 1's (frames 520-625 against 0-45) confirms 3-7 of its
+  // pairs at every render, and at render seed 1 (4 spp) its 9 accepted pairs are pillar aliases
+  // 3.0-3.6 m off. Measured at 320x240 (recall of accepted loops, precision): lobby 4 spp at seed
+  // 1 0.827 at 0.983 -> 0.820 at 1.0, at seed 0 0.855 -> 0.843 (that island's 4 accepted pairs
+  // were right there), 1 spp 0.765 -> 0.749; office (4 and 1 spp) and twin_corridors unchanged.
+  // The same at 6 to 10. 0 = off.
+  int island_gap_pairs = 10;
   // Frames wider than this are scaled down to it (area averaging, slam/loop/detector_frames.h)
   // before anything reads them: the detector's thresholds were set at the seed's 320x240.
   // Measured on the renderer's default 640x480 (recall of accepted loops, precision in
@@ -267,6 +279,7 @@ struct AppearanceCandidate {
   bool neighbour_guided = false;  // the pose is from a neighbour's (SequenceDetectorOptions::neighbour_guided_pairs)
   bool triangle = false;        // closed by a third pass (SequenceDetectorOptions::triangle_min_pairs)
   bool pose_jump = false;       // not accepted: its pose jumps from its neighbours' (SequenceDetectorOptions::pose_jump_rows)
+  bool unconfirmed_island = false;  // not accepted: an island of its sequence without its own evidence (island_gap_pairs)
 };
 
 struct SequenceDetectorResult {

@@ -40,6 +40,7 @@ void SequenceDetectorOptions::Check() const {
   if (!(triangle_agreement_deg > 0)) fail("triangle_agreement_deg", "expected an angle > 0");
   if (pose_jump_rows < 0) fail("pose_jump_rows", "expected an integer >= 0");
   if (!(pose_jump_m > 0)) fail("pose_jump_m", "expected a distance > 0");
+  if (island_gap_pairs < 0) fail("island_gap_pairs", "expected an integer >= 0");
   if (corner_pose_neighbour_pairs < 1) fail("corner_pose_neighbour_pairs", "expected an integer >= 1");
   if (!(near_revisit_s >= 0)) fail("near_revisit_s", "expected a time >= 0");
   if (!(min_time_apart_s >= 0)) fail("min_time_apart_s", "expected a time >= 0");
@@ -85,6 +86,7 @@ SequenceDetectorOptions ReadSequenceDetectorOptions(const nlohmann::json& object
   fields.Read("triangle_agreement_deg", &o.triangle_agreement_deg);
   fields.Read("pose_jump_rows", &o.pose_jump_rows);
   fields.Read("pose_jump_m", &o.pose_jump_m);
+  fields.Read("island_gap_pairs", &o.island_gap_pairs);
   fields.Read("near_revisit_s", &o.near_revisit_s);
   fields.Read("min_time_apart_s", &o.min_time_apart_s);
   fields.Read("near_min_displacement_m", &o.near_min_displacement_m);
@@ -130,6 +132,7 @@ nlohmann::json ToJson(const SequenceDetectorOptions& o) {
           {"triangle_agreement_deg", o.triangle_agreement_deg},
           {"pose_jump_rows", o.pose_jump_rows},
           {"pose_jump_m", o.pose_jump_m},
+          {"island_gap_pairs", o.island_gap_pairs},
           {"near_revisit_s", o.near_revisit_s},
           {"min_time_apart_s", o.min_time_apart_s},
           {"near_min_displacement_m", o.near_min_displacement_m},

@@ -21,8 +21,8 @@ add_test(NAME regression_twin_full_size
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/twin_full_size.sh ${PROJECT_BINARY_DIR}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(regression_twin_full_size PROPERTIES ENVIRONMENT "CI=1" TIMEOUT 600 LABELS regression SKIP_RETURN_CODE 77)
-# The lobby at 320x240, 4 spp (about 3 minutes on 2 cores): the appearance detector's 85 % target
-# with no false loop, and the neighbour-guided retries' share of it.
+# The lobby at 320x240, 4 spp, render seeds 0 and 1 (about 5 minutes on 2 cores): the appearance
+# detector's recall with no false loop, and what the neighbour-guided retries and the island test add.
 add_test(NAME regression_lobby_appearance
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lobby_appearance.sh ${PROJECT_BINARY_DIR}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -149,6 +149,31 @@ class SequenceEvidenceTest(unittest.TestCase):
         self.assertEqual(bad.returncode, 2)
         self.assertIn("neighbour_guided", bad.stderr)
 
+    def test_an_unconfirmed_island(self):
+        # Sequence 0's first two pairs un-accepted as an island without evidence of its own
+        # (loop.appearance.island_gap_pairs): drawn I, and the missed frame's reason.
+        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
+            pairs = json.load(f)["candidates"]
+        for k in (0, 1):
+            pairs[k]["accepted"] = False
+            pairs[k]["unconfirmed_island"] = True
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        with open(os.path.join(self.out, "eval", "gt_queries.csv"), "a", newline="") as f:
+            csv.writer(f).writerow([105, 0, 0.5, 1, 1, 0, 0, 1.0, 10.0, "near"])
+        result = self.run_script("--eval", os.path.join(self.out, "eval"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        at = lines.index("     CC.CC")
+        self.assertEqual(lines[at + 1], "        AA")
+        self.assertEqual(lines[at + 2], "     II")
+        self.assertIn("verified, in an island of its sequence without evidence of its own",
+                      result.stdout.split("missed ones")[1])
+        pairs[0]["unconfirmed_island"] = "yes"
+        self.write("appearance_candidates.json", {"candidates": pairs})
+        bad = self.run_script()
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("unconfirmed_island", bad.stderr)
+
     def test_a_pose_jump(self):
         # Sequence 0's fourth pair (frame 115) verified but un-accepted: its pose jumps from its
         # neighbours' (loop.appearance.pose_jump_rows). It is drawn J and is the missed frame's reason.
