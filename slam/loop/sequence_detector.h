@@ -228,7 +228,7 @@ struct SequenceDetectorOptions {
   // 3.0-3.6 m off. Measured at 320x240 (recall of accepted loops, precision): lobby 4 spp at seed
   // 1 0.827 at 0.983 -> 0.820 at 1.0, at seed 0 0.855 -> 0.843 (that island's 4 accepted pairs
   // were right there), 1 spp 0.765 -> 0.749; office (4 and 1 spp) and twin_corridors unchanged.
-  // The same at 6 to 10. 0 = off.
+  // Offline over the detector's outputs, gaps of 6 and 8 pairs gave the same recall. 0 = off.
   int island_gap_pairs = 10;
   // Frames wider than this are scaled down to it (area averaging, slam/loop/detector_frames.h)
   // before anything reads them: the detector's thresholds were set at the seed's 320x240.
