@@ -10,20 +10,7 @@
 # Usage: lobby_appearance.sh BUILD_DIR    (exit 0 pass, 1 fail, 77 a prerequisite is missing)
 set -euo pipefail
 name=lobby_appearance
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-build=$1
-python=/usr/bin/python3
-sim=$build/sim/loopbench-sim
-slam=$build/slam/loopbench-slam
-eval=$build/eval/loopbench-eval
-vocab=$root/scenes/vocab/default.vocab
-for file in "$sim" "$slam" "$eval" "$python"; do
-  [[ -x $file ]] || { echo "$name: missing $file" >&2; exit 77; }
-done
-[[ -f $vocab ]] || { echo "$name: missing $vocab" >&2; exit 77; }
-mkdir -p "$build/tests/regression"
-work=$(mktemp -d "$build/tests/regression/$name.XXXXXX"); trap 'rm -rf "$work"' EXIT
-run() { local log=$1; shift; "$@" >"$log" 2>&1 || { cat "$log"; exit 1; }; }
+source "$(dirname "$0")/regression_setup.sh" "$1"
 
 for seed in 0 1; do
   run "$work/sim_$seed.log" "$sim" render --scene "$root/scenes/lobby.json" --trajectory "$root/scenes/trajectories/lobby.json" \

@@ -1,25 +1,11 @@
 # Sourced by the twin_corridors regressions (twin_ablation.sh, twin_full_size.sh), after
-# `name=<script name>` and with the build folder as "$1": sets root, build, python, sim, slam,
-# eval, vocab and work (a scratch folder removed on exit), defines run LOG COMMAND... (the
-# command's output into LOG, shown and exit 1 on failure) and run_variant VARIANT ARGS... (the
+# `name=<script name>` and with the build folder as "$1": what regression_setup.sh sets and
+# defines, and run_variant VARIANT ARGS... (the
 # appearance detector on "$work/dataset", every frame into the matrix, with ARGS, into
 # "$work/VARIANT", and eval's loops into "$work/VARIANT/eval"), exits 77 when a prerequisite is
 # missing, and writes "$work/trajectory.json": the scene's trajectory at 2 Hz instead of 10 Hz
 # (the same poses as every 5th frame of the full dataset).
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-build=$1
-python=/usr/bin/python3
-sim=$build/sim/loopbench-sim
-slam=$build/slam/loopbench-slam
-eval=$build/eval/loopbench-eval
-vocab=$root/scenes/vocab/default.vocab
-for file in "$sim" "$slam" "$eval" "$python"; do
-  [[ -x $file ]] || { echo "$name: missing $file" >&2; exit 77; }
-done
-[[ -f $vocab ]] || { echo "$name: missing $vocab" >&2; exit 77; }
-mkdir -p "$build/tests/regression"
-work=$(mktemp -d "$build/tests/regression/$name.XXXXXX"); trap 'rm -rf "$work"' EXIT
-run() { local log=$1; shift; "$@" >"$log" 2>&1 || { cat "$log"; exit 1; }; }
+source "$(dirname "${BASH_SOURCE[0]}")/regression_setup.sh" "$1"
 run_variant() {
   local variant=$1; shift
   run "$work/slam_$variant.log" "$slam" appearance "$work/dataset" --vocab "$vocab" --out "$work/$variant" \

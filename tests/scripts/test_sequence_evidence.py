@@ -52,7 +52,7 @@ class SequenceEvidenceTest(unittest.TestCase):
                      sequence([400, 50], [405, 55], 2e-3), sequence([500, 250], [515, 265], 3e-3, look_alike=True),
                      sequence([600, 60], [610, 70], 0.4)]
         self.write("sequences.json", {"sequences": sequences, "frames": 200, "common_mode_removed": 1, "null": {}})
-        self.write("appearance_candidates.json", {"candidates": pairs})
+        self.write_candidates(pairs)
         self.write("config.json", {"loop": {"appearance": {"min_verified_pairs": 3, "min_verified_fraction": 0.5}}})
         os.makedirs(os.path.join(self.out, "eval"))
         with open(os.path.join(self.out, "eval", "gt_queries.csv"), "w", newline="") as f:
@@ -89,6 +89,38 @@ class SequenceEvidenceTest(unittest.TestCase):
     def run_script(self, *args):
         return subprocess.run([sys.executable, SCRIPT, self.out, *args], capture_output=True, text=True)
 
+    def read_candidates(self):
+        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
+            return json.load(f)["candidates"]
+
+    def write_candidates(self, pairs):
+        self.write("appearance_candidates.json", {"candidates": pairs})
+
+    def add_missed_query(self, frame):
+        """A ground-truth revisit frame that no accepted loop found."""
+        with open(os.path.join(self.out, "eval", "gt_queries.csv"), "a", newline="") as f:
+            csv.writer(f).writerow([frame, 0, 0.5, 1, 1, 0, 0, 1.0, 10.0, "near"])
+
+    def unaccept_and_run(self, candidates, flag, missed_frame):
+        """The candidates (indices) un-accepted with `flag` set, `missed_frame` a missed revisit; runs
+        the script with --eval: the candidates, its result and the line of sequence 0's pattern."""
+        pairs = self.read_candidates()
+        for k in candidates:
+            pairs[k]["accepted"] = False
+            pairs[k][flag] = True
+        self.write_candidates(pairs)
+        self.add_missed_query(missed_frame)
+        result = self.run_script("--eval", os.path.join(self.out, "eval"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        return pairs, result, result.stdout.splitlines().index("     CC.CC")
+
+    def assert_mistyped_flag_is_an_input_error(self, pairs, candidate, key, value):
+        pairs[candidate][key] = value
+        self.write_candidates(pairs)
+        bad = self.run_script()
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn(key, bad.stderr)
+
     def test_verdicts_and_patterns(self):
         result = self.run_script()
         self.assertEqual(result.returncode, 0, result.stderr)
@@ -109,13 +141,12 @@ class SequenceEvidenceTest(unittest.TestCase):
     def test_a_sequence_accepted_by_a_third_pass(self):
         # Sequence 1 (3 of 8, under the fraction) with two of its confirming pairs closed by a
         # third pass and its verified pairs accepted (loop.appearance.triangle_min_pairs).
-        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
-            pairs = json.load(f)["candidates"]
+        pairs = self.read_candidates()
         ones = [c for c in pairs if c["sequence"] == 1]
         for c in ones:
             c["accepted"] = c["verified"]
         ones[0]["triangle"] = ones[2]["triangle"] = True
-        self.write("appearance_candidates.json", {"candidates": pairs})
+        self.write_candidates(pairs)
         result = self.run_script()
         self.assertEqual(result.returncode, 0, result.stderr)
         lines = result.stdout.splitlines()
@@ -126,76 +157,44 @@ class SequenceEvidenceTest(unittest.TestCase):
         self.assertEqual(lines[at + 2], "     T T")
         # A mistyped flag is an input error naming it.
         ones[0]["triangle"] = "yes"
-        self.write("appearance_candidates.json", {"candidates": pairs})
+        self.write_candidates(pairs)
         bad = self.run_script()
         self.assertEqual(bad.returncode, 2)
         self.assertIn("triangle", bad.stderr)
 
     def test_a_neighbour_guided_pair(self):
         # Sequence 0's failed pair (frame 110) verified on a second try from its neighbour's pose.
-        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
-            pairs = json.load(f)["candidates"]
+        pairs = self.read_candidates()
         retried = next(c for c in pairs if c["sequence"] == 0 and c["query_frame"] == 110)
         retried.update(verified=True, accepted=True, neighbour_guided=True, message="ok (neighbour-guided)")
-        self.write("appearance_candidates.json", {"candidates": pairs})
+        self.write_candidates(pairs)
         result = self.run_script()
         self.assertEqual(result.returncode, 0, result.stderr)
         lines = result.stdout.splitlines()
         self.assertIn("     CCgCC", lines)
         self.assertEqual(lines[lines.index("     CCgCC") + 1], "     AAAAA")
-        retried["neighbour_guided"] = 1
-        self.write("appearance_candidates.json", {"candidates": pairs})
-        bad = self.run_script()
-        self.assertEqual(bad.returncode, 2)
-        self.assertIn("neighbour_guided", bad.stderr)
+        self.assert_mistyped_flag_is_an_input_error(pairs, pairs.index(retried), "neighbour_guided", 1)
 
     def test_an_unconfirmed_island(self):
         # Sequence 0's first two pairs un-accepted as an island without evidence of its own
         # (loop.appearance.island_gap_pairs): drawn I, and the missed frame's reason.
-        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
-            pairs = json.load(f)["candidates"]
-        for k in (0, 1):
-            pairs[k]["accepted"] = False
-            pairs[k]["unconfirmed_island"] = True
-        self.write("appearance_candidates.json", {"candidates": pairs})
-        with open(os.path.join(self.out, "eval", "gt_queries.csv"), "a", newline="") as f:
-            csv.writer(f).writerow([105, 0, 0.5, 1, 1, 0, 0, 1.0, 10.0, "near"])
-        result = self.run_script("--eval", os.path.join(self.out, "eval"))
-        self.assertEqual(result.returncode, 0, result.stderr)
+        pairs, result, at = self.unaccept_and_run((0, 1), "unconfirmed_island", 105)
         lines = result.stdout.splitlines()
-        at = lines.index("     CC.CC")
         self.assertEqual(lines[at + 1], "        AA")
         self.assertEqual(lines[at + 2], "     II")
         self.assertIn("verified, in an island of its sequence without evidence of its own",
                       result.stdout.split("missed ones")[1])
-        pairs[0]["unconfirmed_island"] = "yes"
-        self.write("appearance_candidates.json", {"candidates": pairs})
-        bad = self.run_script()
-        self.assertEqual(bad.returncode, 2)
-        self.assertIn("unconfirmed_island", bad.stderr)
+        self.assert_mistyped_flag_is_an_input_error(pairs, 0, "unconfirmed_island", "yes")
 
     def test_a_pose_jump(self):
         # Sequence 0's fourth pair (frame 115) verified but un-accepted: its pose jumps from its
         # neighbours' (loop.appearance.pose_jump_rows). It is drawn J and is the missed frame's reason.
-        with open(os.path.join(self.out, "appearance_candidates.json")) as f:
-            pairs = json.load(f)["candidates"]
-        pairs[3]["accepted"] = False
-        pairs[3]["pose_jump"] = True
-        self.write("appearance_candidates.json", {"candidates": pairs})
-        with open(os.path.join(self.out, "eval", "gt_queries.csv"), "a", newline="") as f:
-            csv.writer(f).writerow([115, 0, 0.5, 1, 1, 0, 0, 1.0, 10.0, "near"])
-        result = self.run_script("--eval", os.path.join(self.out, "eval"))
-        self.assertEqual(result.returncode, 0, result.stderr)
+        pairs, result, at = self.unaccept_and_run((3,), "pose_jump", 115)
         lines = result.stdout.splitlines()
-        at = lines.index("     CC.CC")
         self.assertEqual(lines[at + 1], "     AA  A")
         self.assertEqual(lines[at + 2], "        J")
         self.assertIn("verified, pose jumps from its neighbours'", result.stdout.split("missed ones")[1])
-        pairs[3]["pose_jump"] = 1
-        self.write("appearance_candidates.json", {"candidates": pairs})
-        bad = self.run_script()
-        self.assertEqual(bad.returncode, 2)
-        self.assertIn("pose_jump", bad.stderr)
+        self.assert_mistyped_flag_is_an_input_error(pairs, 3, "pose_jump", 1)
 
     def test_missed_revisits_by_reason(self):
         result = self.run_script("--eval", os.path.join(self.out, "eval"))
