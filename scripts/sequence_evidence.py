@@ -75,14 +75,11 @@ def load(folder):
                              "candidate of sequence %d; expected 0-%d (sequences.json)" % (index, len(sequences) - 1))
         for key in ("verified", "confirms", "accepted", "near_neighbour", "extension", "significant", "look_alike"):
             take(c, cand_path, place, key, "bool")
-        # Written since the third-pass test (loop.appearance.triangle_min_pairs); absent in older outputs.
-        c["triangle"] = Fields(c, place, cand_path).take("triangle", "bool", default=False)
-        # Written since the pose-jump test (loop.appearance.pose_jump_rows); absent in older outputs.
-        c["pose_jump"] = Fields(c, place, cand_path).take("pose_jump", "bool", default=False)
-        # Written since the island test (loop.appearance.island_gap_pairs).
-        c["unconfirmed_island"] = Fields(c, place, cand_path).take("unconfirmed_island", "bool", default=False)
-        # Written since the neighbour-guided retries (loop.appearance.neighbour_guided_pairs).
-        c["neighbour_guided"] = Fields(c, place, cand_path).take("neighbour_guided", "bool", default=False)
+        # Flags written since the third-pass test (loop.appearance.triangle_min_pairs), the pose-jump
+        # test (pose_jump_rows), the island test (island_gap_pairs) and the neighbour-guided retries
+        # (neighbour_guided_pairs): absent in older outputs.
+        for key in ("triangle", "pose_jump", "unconfirmed_island", "neighbour_guided"):
+            c[key] = Fields(c, place, cand_path).take(key, "bool", default=False)
         take(c, cand_path, place, "message", "string")
         by_sequence[index].append(c)
     return sequences, by_sequence, min_pairs, min_fraction

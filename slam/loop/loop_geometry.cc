@@ -415,13 +415,11 @@ LoopGeometryResult EstimateLoopGeometry(const geometry::PinholeCamera& camera, c
   relaxed.max_rotation_disagreement_deg = 180;
   const LoopGeometryResult hypothesis = EstimateFromPairs(camera, match, query, pairs, relaxed);
   if (!hypothesis.success) return result;
-  LoopGeometryResult guided =
-      EstimateFromPairs(camera, match, query, GuidedMatches(camera, match, query, hypothesis.query_from_match, options), options);
+  LoopGeometryResult guided = EstimateGuidedLoopGeometry(camera, match, query, hypothesis.query_from_match, options);
   if (!guided.success) {
     result.message += "; guided: " + guided.message;
     return result;
   }
-  guided.guided = true;
   guided.message += " (guided)";
   return guided;
 }

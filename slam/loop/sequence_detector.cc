@@ -45,6 +45,14 @@ std::map<int, int> RowOfFrame(const std::vector<int>& frames) {
 // Where a pair's loop pose puts the query camera, in the match camera's frame (m).
 Eigen::Vector3d QueryCentreInMatch(const AppearanceCandidate& c) { return c.query_from_match.Inverse().translation; }
 
+// The geometry's counts for diagnosis (appearance_candidates.json), whichever pose was kept.
+void SetGeometryCounts(const LoopGeometryResult& g, AppearanceCandidate* c) {
+  c->matches = g.matches;
+  c->essential_inliers = g.essential_inliers;
+  c->rms_m = g.rms_m;
+  c->rotation_disagreement_deg = g.rotation_disagreement_deg;
+}
+
 constexpr const char* kLoneCornerPose =
     "corner pose agrees with no pair the SIFT geometry verified nearby (corner_pose_neighbour_pairs)";
 constexpr const char* kLoneGuidedPose =
@@ -507,10 +515,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
       // The verdict of whichever geometry gave the pose; where both failed, both reasons.
       c.message = c.corner_pose ? corner_message : corner_message.empty() ? g.message : g.message + "; " + corner_message;
     }
-    c.matches = g.matches;
-    c.essential_inliers = g.essential_inliers;
-    c.rms_m = g.rms_m;
-    c.rotation_disagreement_deg = g.rotation_disagreement_deg;
+    SetGeometryCounts(g, &c);
     // The extension's pairs come after the rounds' total: the total is at least what is done.
     report("geometry", &pairs_done, pairs_total);
   };
@@ -661,10 +666,7 @@ SequenceDetectorResult DetectAppearanceLoops(const io::Dataset& dataset, const V
         c.confirms = c.corner_pose = false;
         c.stereo_only = g.stereo_only;
         c.inliers = g.aligned_inliers;
-        c.matches = g.matches;
-        c.essential_inliers = g.essential_inliers;
-        c.rms_m = g.rms_m;
-        c.rotation_disagreement_deg = g.rotation_disagreement_deg;
+        SetGeometryCounts(g, &c);
         c.message = g.message + " (neighbour-guided)";
       }
     }
